@@ -24,6 +24,17 @@ import click
               help="Window ends every STRIDE samples (30 Hz grid), training and testing.")
 @click.option("--balance", is_flag=True,
               help="Weight the intent class by negatives/positives in training (every model).")
+@click.option("--rank-weight", type=float, default=0.0, show_default=True,
+              help="Add a listwise loss (softmax over the candidates at each intent moment) with "
+                   "this weight; 0 is the paper's plain BCE (docs/intent.md).")
+@click.option("--features", "feature_set", type=click.Choice(["paper", "paper+offset"]),
+              default="paper", show_default=True,
+              help="Per-object features: the paper's [gx, gy, ratio], or those plus the gaze's "
+                   "offset from the box centre (docs/intent.md).")
+@click.option("--window", type=int, default=30, show_default=True,
+              help="Window length in samples at the model's 30 Hz.")
+@click.option("--candidates", type=int, default=6, show_default=True,
+              help="Objects scored per window end (those nearest the gaze, by mean ratio).")
 @click.option("--threads", type=int, default=None,
               help="torch CPU threads (1 is fastest on a busy machine).")
 @click.option("--json", "as_json", is_flag=True,
@@ -31,7 +42,7 @@ import click
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=str),
               default=None, help="Write report.md, results.json and PNG plots to this folder.")
 def command(dataset, protocol, folds, models, seed, epochs, max_windows, stride, balance,
-            threads, as_json, report_dir) -> None:
+            rank_weight, feature_set, window, candidates, threads, as_json, report_dir) -> None:
     """Train on each fold and evaluate on the held-out part, for each model.
 
     Reports accuracy, balanced accuracy, F1 (intent class) and target_top1 as mean ± std over
@@ -39,7 +50,7 @@ def command(dataset, protocol, folds, models, seed, epochs, max_windows, stride,
 
     Example: mindeye eval intent data/synth --protocol loso --json --report out/loso
     """
-    from ..gaze.windows import WindowSpec
+    from ..intent.data import window_spec
     from ..intent.data import DatasetError, check_usable, load_recordings, tracks_for
     from ..intent.evaluation import evaluate
     from ..intent.training import TrainConfig
@@ -54,10 +65,10 @@ def command(dataset, protocol, folds, models, seed, epochs, max_windows, stride,
     progress = True  # on stderr: the JSON on stdout stays clean
     recordings = load_recordings(dataset, progress=progress)
     check_usable(recordings, where=dataset)
-    spec = WindowSpec()
+    spec = window_spec(feature_set, window, candidates)
     tracks = tracks_for(recordings, spec, progress=progress)
     cfg = TrainConfig(epochs=epochs, max_train_windows=max_windows, stride=stride, seed=seed,
-                      balance=balance)
+                      balance=balance, rank_weight=rank_weight)
     result, curves = evaluate(tracks, protocol, names, spec=spec, folds=folds, seed=seed, cfg=cfg,
                               eval_stride=stride, recordings=recordings, progress=progress)
     if report_dir:

@@ -27,10 +27,21 @@ MODEL_CHOICES = ["mindeye-net", "midas-net", "dwell"]
 @click.option("--balance", is_flag=True,
               help="Weight the intent class by negatives/positives (for live use: p > 0.5 at the "
                    "balanced operating point).")
+@click.option("--rank-weight", type=float, default=0.0, show_default=True,
+              help="Add a listwise loss (softmax over the candidates at each intent moment) with "
+                   "this weight; 0 is the paper's plain BCE (docs/intent.md).")
+@click.option("--features", "feature_set", type=click.Choice(["paper", "paper+offset"]),
+              default="paper", show_default=True,
+              help="Per-object features: the paper's [gx, gy, ratio], or those plus the gaze's "
+                   "offset from the box centre (docs/intent.md).")
+@click.option("--window", type=int, default=30, show_default=True,
+              help="Window length in samples at the model's 30 Hz.")
+@click.option("--candidates", type=int, default=6, show_default=True,
+              help="Objects scored per window end (those nearest the gaze, by mean ratio).")
 @click.option("--threads", type=int, default=None, help="torch CPU threads (default: torch's).")
 @click.option("--json", "as_json", is_flag=True, help="Print the training summary as JSON on stdout.")
-def command(dataset, model, out, seed, epochs, patience, max_windows, stride, balance, threads,
-            as_json) -> None:
+def command(dataset, model, out, seed, epochs, patience, max_windows, stride, balance,
+            rank_weight, feature_set, window, candidates, threads, as_json) -> None:
     """Train an intent model on one or more DATASET folders (recordings with intents.csv).
 
     The validation split is by recording (15%), with early stopping on the validation loss;
@@ -40,7 +51,7 @@ def command(dataset, model, out, seed, epochs, patience, max_windows, stride, ba
 
     Example: mindeye train data/synth --model mindeye-net --out mindeye-net.pt --seed 0
     """
-    from ..gaze.windows import WindowSpec
+    from ..intent.data import window_spec
     from ..intent.checkpoint import save_checkpoint
     from ..intent.data import check_usable, load_recordings, tracks_for
     from ..intent.training import TrainConfig, train
@@ -52,10 +63,10 @@ def command(dataset, model, out, seed, epochs, patience, max_windows, stride, ba
     progress = True  # on stderr: the JSON on stdout stays clean
     recordings = [r for d in dataset for r in load_recordings(d, progress=progress)]
     check_usable(recordings, where=", ".join(dataset))
-    spec = WindowSpec()
+    spec = window_spec(feature_set, window, candidates)
     tracks = tracks_for(recordings, spec, progress=progress)
     cfg = TrainConfig(epochs=epochs, patience=patience, max_train_windows=max_windows,
-                      stride=stride, seed=seed, balance=balance)
+                      stride=stride, seed=seed, balance=balance, rank_weight=rank_weight)
     ckpt = train(model, tracks, spec, cfg, progress=progress, desc=f"train {model}")
     ckpt.trained_on["datasets"] = list(dataset)
     path = save_checkpoint(ckpt, out)

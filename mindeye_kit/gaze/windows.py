@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..types import Recording
-from .features import object_features
+from .features import feature_count, object_features
 
 NS = 1_000_000_000
 
@@ -41,11 +41,19 @@ class WindowSpec:
     max_candidates: int = 6
     max_gap_s: float = 0.25
     max_hold_s: float = 0.5
+    features: str = "paper"  # a key of gaze.features.FEATURE_SETS
+
+    def __post_init__(self):
+        feature_count(self.features)  # an unknown feature set fails here, by name
+
+    @property
+    def channels(self) -> int:
+        return feature_count(self.features)
 
     def to_dict(self) -> dict:
         return {"rate_hz": self.rate_hz, "window": self.window,
                 "max_candidates": self.max_candidates, "max_gap_s": self.max_gap_s,
-                "max_hold_s": self.max_hold_s}
+                "max_hold_s": self.max_hold_s, "features": self.features}
 
 
 def grid_time(t0: int, k, rate_hz: float):
@@ -93,9 +101,9 @@ def resample_to_grid(t_ns: np.ndarray, x: np.ndarray, y: np.ndarray, valid: np.n
     return tg, hx, hy, has
 
 
-def features_at(hx, hy, has_gaze, boxes, scene_size) -> np.ndarray:
-    """float32 feature rows; [0, 0, 0] where there is no gaze (both paths call this)."""
-    f = object_features(hx, hy, boxes, scene_size)
+def features_at(hx, hy, has_gaze, boxes, scene_size, feature_set: str = "paper") -> np.ndarray:
+    """float32 feature rows; all zeros where there is no gaze (both paths call this)."""
+    f = object_features(hx, hy, boxes, scene_size, feature_set)
     f[~np.asarray(has_gaze, bool)] = 0.0
     return f.astype(np.float32)
 
@@ -129,7 +137,7 @@ class RecordingTracks:
     subject: str
     t_ns: np.ndarray  # (N,)
     object_ids: np.ndarray  # (M,) ascending
-    features: np.ndarray  # (M, N, 3) float32
+    features: np.ndarray  # (M, N, F) float32, F = spec.channels
     run: np.ndarray  # (M, N) consecutive samples with the box present
     labels: np.ndarray  # (M, N) bool
     segments: list = field(default_factory=list)  # (object_id, start_ns, end_ns)
@@ -144,7 +152,7 @@ def recording_tracks(rec: Recording, spec: WindowSpec) -> RecordingTracks:
     tg, hx, hy, has = resample_to_grid(g.t_ns, g.x, g.y, g.valid, spec)
     ids = np.unique(np.asarray(rec.objects.object_id, np.int64))
     m, n = ids.size, tg.size
-    feats = np.zeros((m, n, 3), np.float32)
+    feats = np.zeros((m, n, spec.channels), np.float32)
     present = np.zeros((m, n), bool)
     labels = np.zeros((m, n), bool)
     for i, oid in enumerate(ids):
@@ -152,7 +160,8 @@ def recording_tracks(rec: Recording, spec: WindowSpec) -> RecordingTracks:
         present[i] = np.isfinite(boxes).all(axis=1)
         if present[i].any():
             p = present[i]
-            feats[i, p] = features_at(hx[p], hy[p], has[p], boxes[p], rec.scene_size)
+            feats[i, p] = features_at(hx[p], hy[p], has[p], boxes[p], rec.scene_size,
+                                      spec.features)
     segments = []
     for seg in rec.intents:
         where = np.flatnonzero(ids == seg.object_id)
@@ -167,7 +176,7 @@ def recording_tracks(rec: Recording, spec: WindowSpec) -> RecordingTracks:
 
 
 def window_mean_ratio(windows: np.ndarray) -> np.ndarray:
-    """The candidate score of (n, window, 3) windows; both paths use this exact reduction."""
+    """The candidate score of (n, window, F) windows; both paths use this exact reduction."""
     return np.ascontiguousarray(windows[:, :, 2], dtype=np.float64).sum(axis=1)
 
 
@@ -181,7 +190,7 @@ def rank_candidates(scores: np.ndarray, max_candidates: int) -> np.ndarray:
 class WindowSet:
     """Windows of candidate objects, with labels and where they come from."""
 
-    windows: np.ndarray  # (n, window, 3) float32
+    windows: np.ndarray  # (n, window, F) float32
     labels: np.ndarray  # (n,) uint8
     object_id: np.ndarray  # (n,) int64
     t_ns: np.ndarray  # (n,) window end
@@ -216,10 +225,10 @@ def candidates_at(tracks: RecordingTracks, k: int, spec: WindowSpec):
     """(object indices, windows) of the candidates at grid index k (maybe none)."""
     sw = spec.window
     if k < sw - 1:
-        return np.zeros(0, np.int64), np.zeros((0, sw, 3), np.float32)
+        return np.zeros(0, np.int64), np.zeros((0, sw, spec.channels), np.float32)
     ok = np.flatnonzero(tracks.run[:, k] >= sw)
     if ok.size == 0:
-        return ok, np.zeros((0, sw, 3), np.float32)
+        return ok, np.zeros((0, sw, spec.channels), np.float32)
     wins = tracks.features[ok, k - sw + 1:k + 1]
     top = rank_candidates(window_mean_ratio(wins), spec.max_candidates)
     return ok[top], wins[top]
@@ -231,7 +240,7 @@ def sliding_windows(tracks: RecordingTracks, spec: WindowSpec, stride: int = 3,
     sw, kmax = spec.window, spec.max_candidates
     m, n = tracks.run.shape
     ends = np.arange(sw - 1, n, max(1, int(stride)))
-    empty = WindowSet(np.zeros((0, sw, 3), np.float32), np.zeros(0, np.uint8),
+    empty = WindowSet(np.zeros((0, sw, spec.channels), np.float32), np.zeros(0, np.uint8),
                       np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64),
                       [tracks.recording_id])
     if m == 0 or ends.size == 0:
@@ -240,7 +249,7 @@ def sliding_windows(tracks: RecordingTracks, spec: WindowSpec, stride: int = 3,
     oi, ei = np.nonzero(valid)
     if oi.size == 0:
         return empty
-    view = np.lib.stride_tricks.sliding_window_view(tracks.features, sw, axis=1)  # (M, N-sw+1, 3, sw)
+    view = np.lib.stride_tricks.sliding_window_view(tracks.features, sw, axis=1)  # (M, N-sw+1, F, sw)
     wins = np.ascontiguousarray(view[oi, ends[ei] - sw + 1].transpose(0, 2, 1))
     score = np.full(valid.shape, -np.inf)
     score[oi, ei] = window_mean_ratio(wins)

@@ -127,7 +127,7 @@ def build_network(model: str, config: dict[str, Any]):
 
 
 class NetClassifier:
-    """An IntentClassifier around a trained network: `score((n, window, 3)) -> (n,)`."""
+    """An IntentClassifier around a trained network: `score((n, window, F)) -> (n,)`."""
 
     def __init__(self, ckpt: Checkpoint, *, threads: int | None = None, path: str = ""):
         import torch
@@ -147,6 +147,8 @@ class NetClassifier:
             raise CheckpointError(f"{where} does not fit the {ckpt.model} network ({exc}); "
                                   f"{how_to_make(ckpt.model, where)}.") from None
         self.net.eval()
+        # Restores the training set's class prior after sub-sampling (training.py).
+        self.logit_offset = float(ckpt.normalisation.get("logit_offset", 0.0))
         if hasattr(self.net, "fuse_convs"):
             self.net.fuse_convs()
 
@@ -156,6 +158,7 @@ class NetClassifier:
         self.name, self.spec, self.net = model, spec, net.eval()
         self.feature_rate_hz, self.window = float(spec.rate_hz), int(spec.window)
         self.checkpoint = None
+        self.logit_offset = 0.0
         return self
 
     def score(self, windows: np.ndarray, batch_size: int = 4096) -> np.ndarray:
@@ -166,7 +169,7 @@ class NetClassifier:
         with torch.inference_mode():
             for i in range(0, windows.shape[0], batch_size):
                 x = torch.from_numpy(windows[i:i + batch_size])
-                out[i:i + batch_size] = torch.sigmoid(self.net(x)).numpy()
+                out[i:i + batch_size] = torch.sigmoid(self.net(x) + self.logit_offset).numpy()
         return out
 
 

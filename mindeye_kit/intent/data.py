@@ -45,3 +45,12 @@ def tracks_for(recordings: list[Recording], spec: WindowSpec,
 
     return [recording_tracks(r, spec) for r in tqdm(recordings, desc="features", unit="rec",
                                                      disable=not progress, leave=False)]
+
+
+def window_spec(feature_set: str = "paper", window: int = 30, candidates: int = 6) -> WindowSpec:
+    """The command-line choices as a WindowSpec; a bad value is a one-line error."""
+    if window < 2:
+        raise DatasetError(f"--window must be at least 2 samples, got {window}")
+    if candidates < 1:
+        raise DatasetError(f"--candidates must be at least 1, got {candidates}")
+    return WindowSpec(window=window, max_candidates=candidates, features=feature_set)

@@ -45,13 +45,15 @@ class DwellClassifier:
         tie = np.clip(windows[:, -1, 2] / RATIO_MAX, 0.0, 1.0)
         return ((1 - 1e-3) * p + 1e-3 * tie).astype(np.float32)
 
-    def fit(self, windows: np.ndarray, labels: np.ndarray) -> dict:
+    def fit(self, windows: np.ndarray, labels: np.ndarray, weights=None) -> dict:
+        """`weights` per window (training.py: they undo the sub-sample's class balance)."""
         dwell = self.dwell_s(windows)
         labels = np.asarray(labels).astype(bool)
+        w = np.ones(labels.size) if weights is None else np.asarray(weights, np.float64)
         max_s = self.window / self.feature_rate_hz
         grid = np.round(np.arange(1, self.window + 1) / self.feature_rate_hz, 6)
         grid = grid[grid < max_s]
-        accs = [float(np.mean((dwell > t) == labels)) for t in grid]
+        accs = [float(np.average((dwell > t) == labels, weights=w)) for t in grid]
         best = int(np.argmax(accs))
         self.threshold_s = float(grid[best])
         return {"threshold_s": self.threshold_s, "train_accuracy": accs[best]}

@@ -14,17 +14,17 @@ DEFAULT_CONFIG = {"window": 30, "hidden_size": 32, "num_layers": 1, "hidden": 32
 
 class MidasNet(nn.Module):
     def __init__(self, window: int = 30, hidden_size: int = 32, num_layers: int = 1,
-                 hidden: int = 32, dropout: float = 0.1):
+                 hidden: int = 32, dropout: float = 0.1, in_features: int = 3):
         super().__init__()
-        self.register_buffer("mean", torch.zeros(3))
-        self.register_buffer("std", torch.ones(3))
-        self.lstm = nn.LSTM(3, hidden_size, num_layers=num_layers, batch_first=True,
+        self.register_buffer("mean", torch.zeros(in_features))
+        self.register_buffer("std", torch.ones(in_features))
+        self.lstm = nn.LSTM(in_features, hidden_size, num_layers=num_layers, batch_first=True,
                             bidirectional=True, dropout=dropout if num_layers > 1 else 0.0)
         self.head = nn.Sequential(nn.Linear(2 * hidden_size, hidden), nn.ReLU(),
                                   nn.Dropout(dropout), nn.Linear(hidden, 1))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        """(B, T, 3) -> (B,) logits."""
+        """(B, T, F) -> (B,) logits."""
         x = (x - self.mean) / self.std
         _, (h, _) = self.lstm(x)
         last = torch.cat([h[-2], h[-1]], dim=1)

@@ -49,15 +49,15 @@ class ChannelAttention(nn.Module):
 class MindEyeNet(nn.Module):
     def __init__(self, window: int = 30, conv_channels: int = 16, kernels=(3, 7, 13),
                  attn_reduction: int = 4, d_model: int = 32, n_heads: int = 4, n_layers: int = 2,
-                 ff_dim: int = 64, hidden: int = 32, dropout: float = 0.1):
+                 ff_dim: int = 64, hidden: int = 32, dropout: float = 0.1, in_features: int = 3):
         super().__init__()
-        self.register_buffer("mean", torch.zeros(3))
-        self.register_buffer("std", torch.ones(3))
+        self.register_buffer("mean", torch.zeros(in_features))
+        self.register_buffer("std", torch.ones(in_features))
         self.convs = nn.ModuleList(
-            nn.Conv1d(3, conv_channels, k, padding=k // 2) for k in kernels)
+            nn.Conv1d(in_features, conv_channels, k, padding=k // 2) for k in kernels)
         channels = conv_channels * len(kernels)
         self.attention = ChannelAttention(channels, attn_reduction)
-        self.embed = nn.Linear(3, d_model)
+        self.embed = nn.Linear(in_features, d_model)
         self.register_buffer("pe", sinusoidal_encoding(window, d_model))
         layer = nn.TransformerEncoderLayer(d_model, n_heads, ff_dim, dropout, batch_first=True)
         self.encoder = nn.TransformerEncoder(layer, n_layers, enable_nested_tensor=False)
@@ -78,7 +78,7 @@ class MindEyeNet(nn.Module):
         self._fused = (torch.cat(weights), torch.cat(biases))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        """(B, T, 3) -> (B,) logits."""
+        """(B, T, F) -> (B,) logits."""
         x = (x - self.mean) / self.std
         c = x.transpose(1, 2)
         if self._fused is not None and not self.training:

@@ -33,7 +33,7 @@ DEFAULT_SCENE_SIZE = (1088, 1080)
 @dataclass
 class _ObjectState:
     history: deque = field(default_factory=deque)  # (t_ns, box tuple | None), time-ordered
-    buffer: np.ndarray | None = None  # (2 * window, 3): each row written twice -> views
+    buffer: np.ndarray | None = None  # (2 * window, F): each row written twice -> views
     count: int = 0  # consecutive grid samples with the box present
     write: int = 0
 
@@ -88,7 +88,7 @@ class OnlineIntentScorer:
             state = self._objects.get(oid)
             if state is None:
                 state = self._objects[oid] = _ObjectState(
-                    buffer=np.zeros((2 * self.spec.window, 3), np.float32))
+                    buffer=np.zeros((2 * self.spec.window, self.spec.channels), np.float32))
             state.history.append((t_ns, tuple(float(v) for v in obj.box)))
         for oid, state in list(self._objects.items()):
             if oid not in seen:
@@ -142,7 +142,8 @@ class OnlineIntentScorer:
         if states:
             p = len(states)
             rows = features_at(np.full(p, hx), np.full(p, hy), np.full(p, has),
-                               np.asarray(boxes, np.float64), self.scene_size)
+                               np.asarray(boxes, np.float64), self.scene_size,
+                               self.spec.features)
             for state, row in zip(states, rows):
                 i = state.write
                 state.buffer[i] = row

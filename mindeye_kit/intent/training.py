@@ -3,7 +3,13 @@ stopping on validation loss, deterministic under a seed.
 
 Cost control (applied identically to every model, documented in docs/intent.md): windows end
 every `stride` grid samples, only candidate objects give windows (windows.py), and a fold's
-training set is sub-sampled uniformly to at most `max_train_windows` windows.
+training set is sub-sampled to at most `max_train_windows` windows. The sub-sample keeps the
+windows that matter most first: every window that ends where some candidate is intent (the
+positives, and the negatives that compete with them at that moment), then easy negatives
+uniformly. On GAIPAT only 2% of windows are intent, so a uniform sub-sample of 6000 left about
+120 positives. Sampling changes the class prior; the checkpoint records the logit offset that
+restores the full training set's prior (King & Zeng's prior correction), so probabilities keep
+their meaning.
 """
 
 from __future__ import annotations
@@ -32,6 +38,10 @@ class TrainConfig:
     # Weight the intent class by negatives/positives, so that p > 0.5 sits at the balanced
     # operating point (what a live session wants); off in the protocols, as in the paper.
     balance: bool = False
+    # Weight of a listwise term: at each window end where a candidate is intent, softmax
+    # cross-entropy over the candidates' logits, so the labelled object must score highest
+    # among its rivals (what target_top1 measures). 0 is the paper's plain BCE.
+    rank_weight: float = 0.0
 
 
 def default_model_config(model: str, spec: WindowSpec) -> dict[str, Any]:
@@ -41,7 +51,7 @@ def default_model_config(model: str, spec: WindowSpec) -> dict[str, Any]:
         from .midas_net import DEFAULT_CONFIG
     else:
         return {"threshold_s": 0.5, "ratio_on": 1.0}
-    return {**DEFAULT_CONFIG, "window": spec.window}
+    return {**DEFAULT_CONFIG, "window": spec.window, "in_features": spec.channels}
 
 
 def windows_for(tracks: list[RecordingTracks], spec: WindowSpec, stride: int) -> WindowSet:
@@ -56,9 +66,26 @@ def split_by_recording(n: int, fraction: float, rng: np.random.Generator):
 
 
 def _subsample(ws: WindowSet, limit: int, rng: np.random.Generator) -> WindowSet:
-    if limit and len(ws) > limit:
-        return ws.subset(np.sort(rng.choice(len(ws), size=limit, replace=False)))
-    return ws
+    """At most `limit` windows: those at window ends with an intent candidate first."""
+    if not limit or len(ws) <= limit:
+        return ws
+    _, end = np.unique(np.stack([ws.recording, ws.t_ns], axis=1), axis=0, return_inverse=True)
+    end = end.ravel()
+    contested = np.isin(end, end[ws.labels.astype(bool)])
+    hard, easy = np.flatnonzero(contested), np.flatnonzero(~contested)
+    if hard.size >= limit:
+        keep = rng.choice(hard, size=limit, replace=False)
+    else:
+        keep = np.concatenate([hard, rng.choice(easy, size=limit - hard.size, replace=False)])
+    return ws.subset(np.sort(keep))
+
+
+def prior_logit_offset(full_rate: float, sampled_rate: float) -> float:
+    """What to add to a logit learnt at `sampled_rate` positives to predict at `full_rate`."""
+    eps = 1e-6
+    f = min(max(full_rate, eps), 1 - eps)
+    q = min(max(sampled_rate, eps), 1 - eps)
+    return float(np.log(f / (1 - f)) - np.log(q / (1 - q)))
 
 
 def train(model: str, tracks: list[RecordingTracks], spec: WindowSpec,
@@ -69,13 +96,16 @@ def train(model: str, tracks: list[RecordingTracks], spec: WindowSpec,
     rng = np.random.default_rng(cfg.seed)
     config = {**default_model_config(model, spec), **(model_config or {})}
     tr_idx, va_idx = split_by_recording(len(tracks), cfg.val_fraction, rng)
-    train_ws = _subsample(windows_for([tracks[i] for i in tr_idx], spec, cfg.stride),
-                          cfg.max_train_windows, rng)
+    all_train = windows_for([tracks[i] for i in tr_idx], spec, cfg.stride)
+    full_rate = float(all_train.labels.mean()) if len(all_train) else 0.0
+    train_ws = _subsample(all_train, cfg.max_train_windows, rng)
+    del all_train
     val_ws = _subsample(windows_for([tracks[i] for i in va_idx], spec, cfg.stride),
                         cfg.max_train_windows // 4, rng)
     trained_on = {"recordings": [tracks[i].recording_id for i in tr_idx],
                   "validation": [tracks[i].recording_id for i in va_idx],
                   "train_windows": len(train_ws), "val_windows": len(val_ws),
+                  "train_positive_rate_full": full_rate,
                   "train_positives": int(train_ws.labels.sum()), "config": asdict(cfg)}
     if len(train_ws) == 0:
         from .data import DatasetError
@@ -87,12 +117,54 @@ def train(model: str, tracks: list[RecordingTracks], spec: WindowSpec,
 
         clf = DwellClassifier(feature_rate_hz=spec.rate_hz, window=spec.window,
                               ratio_on=config.get("ratio_on", 1.0))
-        metrics = clf.fit(train_ws.windows, train_ws.labels)
+        metrics = clf.fit(train_ws.windows, train_ws.labels,
+                          weights=_prior_weights(train_ws.labels, full_rate))
         return Checkpoint("dwell", clf.config(), spec, {}, metrics, None, trained_on)
-    return _train_network(model, config, spec, cfg, train_ws, val_ws, trained_on, progress, desc)
+    return _train_network(model, config, spec, cfg, train_ws, val_ws, trained_on, progress, desc,
+                          full_rate)
 
 
-def _train_network(model, config, spec, cfg, train_ws, val_ws, trained_on, progress, desc):
+def contest_groups(ws: WindowSet, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """(G, size) window indices of each window end that has an intent candidate (-1 pads),
+    and (G, size) which of them are intent (a multi-object intention has several)."""
+    labels = ws.labels.astype(bool)
+    _, end = np.unique(np.stack([ws.recording, ws.t_ns], axis=1), axis=0, return_inverse=True)
+    end = end.ravel()
+    contested = np.unique(end[labels])
+    member = np.flatnonzero(np.isin(end, contested))
+    member = member[np.argsort(end[member], kind="stable")]
+    row = np.searchsorted(contested, end[member])
+    first = np.searchsorted(row, np.arange(contested.size))
+    col = np.arange(member.size) - first[row]
+    keep = col < size
+    groups = np.full((contested.size, size), -1, np.int64)
+    groups[row[keep], col[keep]] = member[keep]
+    positive = np.zeros(groups.shape, bool)
+    positive[row[keep], col[keep]] = labels[member[keep]]
+    return groups, positive
+
+
+def _rank_loss(net, x, groups, positive):
+    """-log of the softmax mass on the intent windows among their end's candidates."""
+    import torch
+
+    logits = net(x[groups.clamp_min(0).reshape(-1)]).reshape(groups.shape)
+    logits = logits.masked_fill(groups < 0, float("-inf"))
+    hit = torch.logsumexp(logits.masked_fill(~positive, float("-inf")), dim=1)
+    return (torch.logsumexp(logits, dim=1) - hit).mean()
+
+
+def _prior_weights(labels: np.ndarray, full_rate: float) -> np.ndarray:
+    """Per-window weights that make the sub-sample count as the full set's class balance."""
+    labels = np.asarray(labels).astype(bool)
+    q = float(labels.mean()) if labels.size else 0.0
+    if q in (0.0, 1.0):
+        return np.ones(labels.size)
+    return np.where(labels, full_rate / q, (1 - full_rate) / (1 - q))
+
+
+def _train_network(model, config, spec, cfg, train_ws, val_ws, trained_on, progress, desc,
+                   full_rate):
     import torch
     from tqdm import tqdm
 
@@ -101,8 +173,8 @@ def _train_network(model, config, spec, cfg, train_ws, val_ws, trained_on, progr
     net = build_network(model, config)
     x = torch.from_numpy(np.ascontiguousarray(train_ws.windows, np.float32))
     y = torch.from_numpy(train_ws.labels.astype(np.float32))
-    mean = x.reshape(-1, 3).mean(0)
-    std = x.reshape(-1, 3).std(0).clamp_min(1e-3)
+    mean = x.reshape(-1, x.shape[-1]).mean(0)
+    std = x.reshape(-1, x.shape[-1]).std(0).clamp_min(1e-3)
     net.mean.copy_(mean)
     net.std.copy_(std)
     xv = torch.from_numpy(np.ascontiguousarray(val_ws.windows, np.float32))
@@ -112,6 +184,16 @@ def _train_network(model, config, spec, cfg, train_ws, val_ws, trained_on, progr
     pos_weight = torch.tensor((len(y) - pos) / max(pos, 1.0)) if cfg.balance else None
     loss_fn = torch.nn.BCEWithLogitsLoss(pos_weight=pos_weight)
     n_batches = math.ceil(len(y) / cfg.batch_size)
+    rank = cfg.rank_weight > 0
+    if rank:
+        g_np, p_np = contest_groups(train_ws, spec.max_candidates)
+        groups, positive = torch.from_numpy(g_np), torch.from_numpy(p_np)
+        gv_np, pv_np = contest_groups(val_ws, spec.max_candidates)
+        groups_v, positive_v = torch.from_numpy(gv_np), torch.from_numpy(pv_np)
+        rank = len(groups) > 0
+        # Each step sees about as many rival windows as plain windows, at most.
+        groups_per_batch = (max(1, min(math.ceil(len(groups) / n_batches),
+                                       cfg.batch_size // spec.max_candidates)) if rank else 0)
     best = (float("inf"), None, 0)
     history = []
     stale = 0
@@ -125,6 +207,9 @@ def _train_network(model, config, spec, cfg, train_ws, val_ws, trained_on, progr
             idx = perm[b * cfg.batch_size:(b + 1) * cfg.batch_size]
             opt.zero_grad()
             loss = loss_fn(net(x[idx]), y[idx])
+            if rank:
+                pick = torch.randint(len(groups), (groups_per_batch,), generator=gen)
+                loss = loss + cfg.rank_weight * _rank_loss(net, x, groups[pick], positive[pick])
             loss.backward()
             opt.step()
             total += float(loss.detach()) * len(idx)
@@ -135,6 +220,8 @@ def _train_network(model, config, spec, cfg, train_ws, val_ws, trained_on, progr
             if len(yv):
                 logits = net(xv)
                 val_loss = float(loss_fn(logits, yv))  # weighted as in training
+                if rank and len(groups_v):
+                    val_loss += cfg.rank_weight * float(_rank_loss(net, xv, groups_v, positive_v))
                 val_acc = float(((logits > 0).float() == yv).float().mean())
             else:
                 val_loss, val_acc = train_loss, float("nan")
@@ -155,7 +242,10 @@ def _train_network(model, config, spec, cfg, train_ws, val_ws, trained_on, progr
     metrics = {"epochs_run": len(history), "best_epoch": best[2] or len(history),
                "val_loss": best_row["val_loss"], "val_accuracy": best_row["val_accuracy"],
                "train_loss": best_row["train_loss"], "history": history}
-    norm = {"mean": [float(v) for v in mean], "std": [float(v) for v in std]}
+    # With --balance the loss already sits at the balanced point; otherwise restore the prior.
+    offset = 0.0 if cfg.balance else prior_logit_offset(full_rate, float(y.mean()))
+    norm = {"mean": [float(v) for v in mean], "std": [float(v) for v in std],
+            "logit_offset": offset}
     return Checkpoint(model, config, spec, norm, metrics, state, trained_on)
 
 

@@ -168,7 +168,8 @@ def roles_of(label: str) -> set[str]:
 def candidate_intentions(objects: Sequence[str]) -> list[Intention]:
     """Every intention the knowledge above suggests for objects in gaze order (de-duplicated).
 
-    Pairs follow gaze order (a looked at before b); each object's own uses come after."""
+    Pairs in gaze order (a looked at before b) come first, then pairs the other way round;
+    each object's own uses come after."""
     out: list[Intention] = []
     seen: set[str] = set()
 
@@ -177,12 +178,15 @@ def candidate_intentions(objects: Sequence[str]) -> list[Intention]:
             seen.add(text.lower())
             out.append(Intention(text=text, objects=involved))
 
-    for i, a in enumerate(objects):
-        for b in objects[i + 1:]:
-            ra, rb = roles_of(a), roles_of(b)
-            for role_a, role_b, template in PAIR_USES:
-                if role_a in ra and role_b in rb:
-                    add(template.format(a=a, b=b), (a, b))
+    pairs = [(a, b) for i, a in enumerate(objects) for b in objects[i + 1:]]
+    # Gaze order first; then the other way round, still before any one object's uses: a user
+    # often glances at the container before the thing to put into it, and an intention that
+    # involves both objects looked at is likelier than one that ignores one of them.
+    for a, b in pairs + [(b, a) for a, b in pairs]:
+        ra, rb = roles_of(a), roles_of(b)
+        for role_a, role_b, template in PAIR_USES:
+            if role_a in ra and role_b in rb:
+                add(template.format(a=a, b=b), (a, b))
     for o in objects:
         for template in USES.get(_key(o), []):
             add(template.format(o=o), (o,))

@@ -15,7 +15,7 @@ import itertools
 from typing import Sequence
 
 from ..errors import PlanError
-from ..robot.skills import LOCATIONS
+from ..robot.skills import LOCATION_DESCRIPTIONS, LOCATIONS
 from ..types import Intention, Plan, PlanStep, Skill
 from . import prompts
 from .planning import validate_steps
@@ -79,23 +79,96 @@ def candidate_calls(intention: Intention, skills: Sequence[Skill],
 CALIBRATE = False
 
 # The 135M model alone picks the main call about as well as chance (docs/results.md), so, as
-# for intentions, a prior from the declarations is added to its score: the intention's verb
-# names the skill or opens its description ("put" -> place: "Put the held object ..."), and
-# the object arguments come in the order the intention mentions them.
+# for intentions, a prior from the declarations is added to its score:
+# - the intention's verb names the skill, or the verb its description opens with, or a verb
+#   of the same meaning ("flip the switch" -> toggle: "Press a switch ... to flip its state";
+#   "bring me the apple" -> place: "Put the held object ..."), VERB_BONUS;
+# - the object arguments come in the order the intention mentions them, ORDER_BONUS;
+# - a named location the intention asks for: its name ("on the table"), or, for an intention
+#   addressed to the user ("bring me", "give", "my"), the location described as the user's,
+#   LOCATION_BONUS;
+# - an argument whose description names a kind of object (a "switch", a "plant", a
+#   "container") given an object of another kind (affordances.roles_of), KIND_PENALTY.
 VERB_BONUS = 3.0
 ORDER_BONUS = 1.0
+LOCATION_BONUS = 2.0
+KIND_PENALTY = 3.0
+
+# Verbs of the same action, mapped to one word. General English, not the benchmark's answers.
+SAME_ACTION: dict[str, str] = {}
+for _canon, _words in {
+    "put": "put place drop insert store pack set lay stow bring fetch give hand pass deliver get",
+    "pour": "pour tilt fill empty",
+    "press": "press push toggle flip switch turn",
+    "water": "water irrigate",
+    "grasp": "grasp grab pick take lift hold",
+    "move": "move go",
+    "locate": "locate find look",
+}.items():
+    for _w in _words.split():
+        SAME_ACTION.setdefault(_w, _canon)
+# Verbs that give something to the user: the destination is the user even unsaid.
+DELIVERY_VERBS = frozenset("bring fetch give hand pass deliver get".split())
+USER_WORDS = frozenset("me my mine myself us our user".split())
+# Kind words of argument descriptions -> the affordance roles an object of that kind has.
+KIND_ROLES = {"switch": {"switchable"}, "button": {"switchable"}, "plant": {"plant"},
+              "container": {"liquid", "drinkware", "receptacle", "receptacle_small"}}
+_FILLER = frozenset("please to i want would like could you can".split())
 
 
-def declared_prior(call: PlanStep, skill: Skill, intention: Intention) -> float:
-    words = intention.text.lower().split()
-    verb = words[0] if words else ""
-    opening = skill.description.lower().replace(":", " ").split()[:3]
-    bonus = VERB_BONUS if verb and (verb == skill.name.lower() or verb in opening) else 0.0
+def _words(text: str) -> list[str]:
+    return [w.strip(".,;:!?()\"'").lower() for w in text.split() if w.strip(".,;:!?()\"'")]
+
+
+def intention_verb(text: str) -> str:
+    """The intention's verb: its first word after politeness ("please bring ..." -> bring)."""
+    for word in _words(text):
+        if word not in _FILLER:
+            return word
+    return ""
+
+
+def skill_verbs(skill: Skill) -> set[str]:
+    """The actions a skill names: its name's words and its description's first word (a
+    description that opens with a label such as "Composite:" gives none)."""
+    words = {SAME_ACTION.get(w, w) for w in skill.name.lower().split("_")}
+    first = skill.description.split()[:1]
+    if first and not first[0].endswith(":"):
+        head = _words(first[0])
+        if head:
+            words.add(SAME_ACTION.get(head[0], head[0]))
+    return words
+
+
+def _kind_mismatch(arg, value: str) -> bool:
+    from .affordances import roles_of
+
+    kinds = [KIND_ROLES[w] for w in _words(arg.description) if w in KIND_ROLES]
+    return bool(kinds) and not any(roles_of(value) & roles for roles in kinds)
+
+
+def declared_prior(call: PlanStep, skill: Skill, intention: Intention,
+                   locations: dict[str, str] = LOCATION_DESCRIPTIONS) -> float:
+    words = _words(intention.text)
+    verb = intention_verb(intention.text)
+    bonus = 0.0
+    if verb and (verb == skill.name.lower() or SAME_ACTION.get(verb, verb) in skill_verbs(skill)):
+        bonus += VERB_BONUS
     lowered = intention.text.lower()
     positions = [lowered.find(str(v).lower()) for v in call.args.values()]
     found = [p for p in positions if p >= 0]
     if len(found) >= 2 and found == sorted(found):
         bonus += ORDER_BONUS
+    to_user = verb in DELIVERY_VERBS or bool(USER_WORDS.intersection(words))
+    for arg in skill.args:
+        value = str(call.args.get(arg.name, ""))
+        if arg.type == "location" and value in locations:
+            named = value.lower() in words
+            for_user = to_user and "user" in _words(locations[value])
+            if named or for_user:
+                bonus += LOCATION_BONUS
+        elif arg.type == "object" and _kind_mismatch(arg, value):
+            bonus -= KIND_PENALTY
     return bonus
 
 

@@ -8,6 +8,13 @@ from ..types import Skill, SkillArg
 
 LOCATIONS = ("home", "handover", "table")
 
+# What each named location means, for planners (and people) reading the declarations.
+LOCATION_DESCRIPTIONS = {
+    "home": "the arm's rest pose",
+    "handover": "the hand-over zone in front of the user, where the robot gives the user things",
+    "table": "the held object's own place on the table",
+}
+
 STANDARD_SKILLS: list[Skill] = [
     Skill("locate", (SkillArg("object", "object", "the object to find"),),
           "Find an object in the scene with the robot camera and report its position."),

@@ -36,9 +36,10 @@ def replay_online(rec, scorer, tracks):
     return out, sizes
 
 
-@pytest.mark.parametrize("model", ["mindeye-net", "dwell"])
-def test_online_equals_offline_with_objects_coming_and_going(recording_factory, model):
-    spec = WindowSpec()
+@pytest.mark.parametrize("model,features", [("mindeye-net", "paper"), ("dwell", "paper"),
+                                            ("mindeye-net", "paper+offset")])
+def test_online_equals_offline_with_objects_coming_and_going(recording_factory, model, features):
+    spec = WindowSpec(features=features)
     rec = recording_factory(7, seconds=25, moving=True, drop_object_at_s=9.0)
     tracks = recording_tracks(rec, spec)
     clf = classifier_from_checkpoint(train(model, [tracks], spec, TrainConfig(epochs=1),

@@ -94,3 +94,66 @@ def test_balance_moves_the_operating_point_towards_the_intent_class(tracks):
         clf = classifier_from_checkpoint(train("midas-net", tracks[:4], SPEC, cfg, progress=False))
         rates.append(float((clf.score(test.windows) > 0.5).mean()))
     assert rates[1] > rates[0]
+
+
+def test_sub_sample_keeps_every_contested_window_and_the_prior_offset_restores_the_rate(tracks):
+    from mindeye_kit.intent.training import _subsample, prior_logit_offset, windows_for
+
+    ws = windows_for(tracks[:4], SPEC, 3)
+    limit = int(ws.labels.sum()) * 3
+    assert limit < len(ws)
+    sub = _subsample(ws, limit, np.random.default_rng(0))
+    assert len(sub) == limit
+    assert sub.labels.sum() == ws.labels.sum()  # no positive is dropped
+    ends = {(r, t) for r, t, y in zip(ws.recording, ws.t_ns, ws.labels) if y}
+    rivals = sum((r, t) in ends for r, t in zip(ws.recording, ws.t_ns))
+    assert sum((r, t) in ends for r, t in zip(sub.recording, sub.t_ns)) == rivals
+    # The offset moves a logit learnt at the sampled rate back to the full rate.
+    full, sampled = float(ws.labels.mean()), float(sub.labels.mean())
+    assert sampled > full
+    logit = np.log(sampled / (1 - sampled)) + prior_logit_offset(full, sampled)
+    assert 1 / (1 + np.exp(-logit)) == pytest.approx(full)
+
+
+def test_trained_checkpoint_records_the_prior_offset_and_applies_it(tracks):
+    from mindeye_kit.intent.checkpoint import classifier_from_checkpoint
+
+    cfg = TrainConfig(epochs=1, seed=0, max_train_windows=1500)
+    ckpt = train("midas-net", tracks[:4], SPEC, cfg, progress=False)
+    offset = ckpt.normalisation["logit_offset"]
+    assert offset < 0  # the sub-sample holds more positives than the full set
+    clf = classifier_from_checkpoint(ckpt)
+    test = sliding_windows(tracks[4], SPEC, 3)
+    with_offset = clf.score(test.windows)
+    clf.logit_offset = 0.0
+    assert (clf.score(test.windows) > with_offset).all()
+    balanced = train("midas-net", tracks[:4], SPEC, TrainConfig(epochs=1, seed=0,
+                     max_train_windows=1500, balance=True), progress=False)
+    assert balanced.normalisation["logit_offset"] == 0.0
+
+
+def test_contest_groups_hold_the_rivals_of_each_intent_moment():
+    from mindeye_kit.gaze.windows import WindowSet
+    from mindeye_kit.intent.training import contest_groups
+
+    # Three window ends in recording 0 (t = 1, 2, 3) and one in recording 1 (t = 2).
+    rec = np.array([0, 0, 0, 0, 0, 0, 1, 1])
+    t = np.array([1, 1, 2, 2, 2, 3, 2, 2])
+    y = np.array([1, 0, 0, 0, 0, 0, 1, 1], np.uint8)
+    ws = WindowSet(np.zeros((8, 4, 3), np.float32), y, np.arange(8), t, rec, ["a", "b"])
+    groups, positive = contest_groups(ws, size=3)
+    # Only the ends with an intent window are groups; t = 2 of recording 0 is not one.
+    assert groups.tolist() == [[0, 1, -1], [6, 7, -1]]
+    assert positive.tolist() == [[True, False, False], [True, True, False]]
+
+
+def test_rank_weight_trains_a_model_that_still_finds_the_target(tracks):
+    from mindeye_kit.intent.checkpoint import classifier_from_checkpoint
+
+    plain = train("mindeye-net", tracks[:4], SPEC, TrainConfig(epochs=2, seed=0), progress=False)
+    ranked = train("mindeye-net", tracks[:4], SPEC, TrainConfig(epochs=2, seed=0, rank_weight=1.0),
+                   progress=False)
+    assert ranked.metrics["history"][0]["train_loss"] > plain.metrics["history"][0]["train_loss"]
+    assert ranked.trained_on["config"]["rank_weight"] == 1.0
+    top1, n = target_top1(segment_queries(tracks[4], SPEC), classifier_from_checkpoint(ranked))
+    assert n > 3 and top1 >= 0.75

@@ -79,3 +79,13 @@ def test_candidates_follow_gaze_order_and_know_unknown_objects():
     assert "pour water from the cup into the kettle" not in texts
     assert [c.text for c in candidate_intentions(["gizmo"])] == ["bring me the gizmo",
                                                                 "pick up the gizmo"]
+
+
+def test_a_pair_looked_at_the_other_way_round_is_still_offered_before_single_uses():
+    # the user glanced at the box before the apple it means to put into it
+    texts = [c.text for c in candidate_intentions(["box", "apple"])]
+    assert "put the apple into the box" in texts
+    assert texts.index("put the apple into the box") < texts.index("eat the apple")
+    # gaze order still comes first where both ways make sense
+    both = [c.text for c in candidate_intentions(["bowl", "box"])]
+    assert both.index("put the bowl into the box") < both.index("put the box into the bowl")
