@@ -169,9 +169,10 @@ class Arm:
             if float(np.max(np.abs(self.world.arm_joints() - joints))) < 0.01:
                 break
 
-    def gripper(self, clock: SkillClock, width: float, *, force: float = GRIP_FORCE,
+    def gripper(self, clock: SkillClock, width: float, *, force: float | None = None,
                 max_s: float = 0.8) -> float:
         """Drive the fingers towards `width` (m, both together) until they stop moving."""
+        force = GRIP_FORCE if force is None else force
         target = max(0.0, min(0.08, width)) / 2
         with self.world.lock:
             for finger in FINGER_JOINTS:

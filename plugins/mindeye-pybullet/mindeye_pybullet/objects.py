@@ -130,9 +130,9 @@ _add(ObjectSpec(
     "bowl", ring(0.1, 0.06, 0.005, n=18), 0.35, (0.95, 0.75, 0.3, 1), 0.11, 0.06, 0.015,
     container=Container(inner_radius=0.094, inner_height=0.06)))
 _add(ObjectSpec(
-    "bottle", (Part("cyl", (0.032, 0.2), (0, 0, 0.1)), Part("cyl", (0.013, 0.04), (0, 0, 0.22))),
+    "bottle", (Part("cyl", (0.032, 0.2), (0, 0, 0.1)), Part("box", (0.012, 0.012, 0.02), (0, 0, 0.22))),
     0.22, (0.2, 0.6, 0.3, 1), 0.05, 0.24, 0.09, friction=1.5, min_reach=0.47,
-    grasp=Grasp((0, 0, 0.13), 0.064, side=True), spout=(0.0, 0.0, 0.24)))
+    grasp=Grasp((0, 0, 0.222), 0.024), spout=(0.0, 0.0, 0.24)))
 _add(ObjectSpec(
     "kettle", (Part("cyl", (0.07, 0.15), (0, 0, 0.075)),
                Part("box", (0.012, 0.05, 0.012), (0, 0.085, 0.11), (0.7, 0, 0)))

@@ -23,6 +23,10 @@ from mindeye_kit.types import PlanStep
 
 LIFT = 0.16  # m above the grasp point after picking up
 APPROACH = 0.1  # m above the grasp point before descending
+SIDE_REACH = 0.012  # m a side grasp reaches past the object's axis
+SIDE_PITCH_DEG = 35.0  # how far a side grasp points down from level
+POUR_TILT_DEG = 110.0  # how far pour tilts the held source
+AXIS_COST = 0.3  # m of reach a pour pose may trade for tilting about the arm's easy axis
 
 
 class PybulletRobot(GuardedRobot):
@@ -180,12 +184,12 @@ class PybulletRobot(GuardedRobot):
         spec = placed.spec
         target = self.world.to_world(placed, spec.grasp.point)
         if spec.grasp.side:
-            orn = self.arm.side(target)
+            orn = self.arm.side(target, SIDE_PITCH_DEG)
             rot = np.asarray(self.world.p.getMatrixFromQuaternion(orn)).reshape(3, 3)
             approach = -APPROACH * rot[:, 2]
             # Reach 1.2 cm past the axis, so the pads close on the widest part instead of
             # squeezing the object out past the finger tips.
-            target = target + 0.012 * rot[:, 2]
+            target = target + SIDE_REACH * rot[:, 2]
         else:
             orn = self.arm.down(self._object_yaw(object))
             approach = np.array([0.0, 0.0, APPROACH])
@@ -331,9 +335,10 @@ class PybulletRobot(GuardedRobot):
         p = self.world.p
         side = placed.spec.grasp.side
         sign = self._tilt_sign(placed, orn, side)
-        spout_up = self.world.to_world(placed, placed.spec.spout)
+        on_axis = abs(placed.spec.spout[0]) < 1e-6 and abs(placed.spec.spout[1]) < 1e-6
+        spout_up = self.world.stream_point(placed)
         rot_now = np.asarray(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
-        rel = rot_now.T @ (spout_up - pos)  # the spout tip in the hand's frame (rigid)
+        rel = rot_now.T @ (spout_up - pos)  # where the water leaves, in the hand's frame (rigid)
         bottom = self.world.position(source)[2]
         clear = tz + (dest.spec.clearance if dest.spec.clearance is not None else dest.spec.height)
         lift = max(0.0, rim + 0.09 - spout_up[2], clear + 0.03 - bottom)  # clear the target
@@ -342,7 +347,7 @@ class PybulletRobot(GuardedRobot):
 
         def tilt(base_orn, degrees):
             angle = math.radians(degrees) * sign
-            turn = (0, 0, angle) if side else (angle, 0, 0)
+            turn = (0, 0, angle) if side else ((0, angle, 0) if on_axis else (angle, 0, 0))
             return np.asarray(p.multiplyTransforms([0, 0, 0], base_orn, [0, 0, 0],
                                                    p.getQuaternionFromEuler(turn))[1])
 
@@ -363,7 +368,16 @@ class PybulletRobot(GuardedRobot):
                 continue
             reach = max(np.linalg.norm(start), np.linalg.norm(final))
             if reach < self.limits.workspace.max_reach - 0.03:
-                options.append((reach + 0.03 * abs(turn), turn, spun, start))
+                cost = reach + 0.03 * abs(turn)
+                if on_axis:
+                    # A spout on the axis (a bottle held by its neck) may be tilted any way
+                    # round: tilt it about the axis that points away from the base, which the
+                    # Panda does by turning its last joint; about the axis across the arm it
+                    # runs out of wrist (measured: 8 of 8 bottle pours against 4 of 8).
+                    axis = np.asarray(p.getMatrixFromQuaternion(spun)).reshape(3, 3)[:, 1]
+                    across = np.array([-start[1], start[0], 0.0]) / max(1e-6, np.hypot(*start[:2]))
+                    cost += AXIS_COST * abs(float(axis @ across))
+                options.append((cost, turn, spun, start))
         if not options:
             return False, (f"no pouring pose over the {target} lies inside the workspace; "
                            "refused before tilting")
@@ -382,17 +396,20 @@ class PybulletRobot(GuardedRobot):
             tilted = tilt(orn, tilt_deg * i / steps)
             hand = hand_for(aim, tilted)
             hand[2] = max(hand[2], hand0[2] - 0.02)  # never lower the hand into the target
-            tip = self.world.to_world(placed, placed.spec.spout)
+            tip = self.world.stream_point(placed)
             if i > 1:
                 correction = np.clip(correction + 0.3 * (aim - tip) * [1, 1, 0], -0.03, 0.03)
             self.arm.move(clock, hand + correction, tilted, settle_s=0.0)
         hand = hand + correction
         for _ in range(2):  # hold still with the tip over the centre while it pours
-            tip = self.world.to_world(placed, placed.spec.spout)
+            tip = self.world.stream_point(placed)
             hand = hand + np.clip((aim - tip) * [1, 1, 0], -0.03, 0.03)
             self.arm.settle(clock, hand, tilted, 0.003, 0.3)
         self.arm.wait(clock, hold_s)
-        self.arm.move(clock, hand + [0, 0, 0.03], orn)
+        # Up first, still tilted, then level: turning back at once swings a long spout
+        # through whatever it poured into (the watering can caught the plant and slipped).
+        self.arm.move(clock, hand + [0, 0, 0.05], tilted, settle_s=0.2)
+        self.arm.move(clock, hand + [0, 0, 0.05], orn)
         if not self.world.in_gripper(placed):
             self.held = None
             return False, f"the {source} slipped out of the gripper while pouring"
@@ -413,7 +430,7 @@ class PybulletRobot(GuardedRobot):
         ok, reason = self._ensure_held(clock, source)
         if not ok:
             return False, reason
-        ok, reason = self._tilt_over(clock, source, target, hold_s=0.9)
+        ok, reason = self._tilt_over(clock, source, target, tilt_deg=POUR_TILT_DEG, hold_s=0.9)
         if not ok:
             return False, f"pour: {reason}"
         inside, emitted = self.world.particles_inside(source, target)

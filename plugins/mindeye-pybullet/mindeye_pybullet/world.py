@@ -290,10 +290,7 @@ class World:
             m.max_tilt[placed.label] = max(m.max_tilt.get(placed.label, 0.0), tilt)
             if tilt < TILT_TO_POUR_DEG - 15:
                 continue
-            tip = self.to_world(placed, placed.spec.spout)
-            centre = self.to_world(placed, (0, 0, placed.spec.com_z))
-            out = (tip - centre) / max(1e-6, float(np.linalg.norm(tip - centre)))
-            tip = tip + out * (PARTICLE_RADIUS + 0.006)  # where the water leaves the spout
+            tip = self.stream_point(placed)
             for target in self.objects:
                 if target.spec.container is None or target is placed:
                     continue
@@ -303,6 +300,14 @@ class World:
             emitted = m.particles.setdefault(placed.label, [])
             if tilt >= TILT_TO_POUR_DEG and len(emitted) < MAX_PARTICLES and self.steps % 12 == 0:
                 emitted.append(self._emit(tip))
+
+    def stream_point(self, placed: Placed) -> np.ndarray:
+        """Where water leaves a pouring object (world frame): just past its spout's tip, away
+        from the object's centre. Pouring aims this point, not the tip, at the target."""
+        tip = self.to_world(placed, placed.spec.spout)
+        centre = self.to_world(placed, (0, 0, placed.spec.com_z))
+        out = (tip - centre) / max(1e-6, float(np.linalg.norm(tip - centre)))
+        return tip + out * (PARTICLE_RADIUS + 0.006)
 
     def _emit(self, tip) -> int:
         """A drop of water leaves the spout (liquid is modelled as small rigid spheres)."""

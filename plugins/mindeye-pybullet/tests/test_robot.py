@@ -59,6 +59,29 @@ def test_pour_from_kettle_into_cup(robot):
     assert ok, reason
 
 
+def test_reference_pour_plans_succeed_on_random_tables():
+    """Issue #8: the bottle slipped out of the gripper, or never got its spout over the
+    target, in about two of three pours. Bottles and kettles, 1-5 objects, seeded tables."""
+    from mindeye_pybullet.robot import PybulletRobot
+
+    robot = PybulletRobot(seed=0)  # its own world: the other tests' moves change nothing here
+    try:
+        outcomes = []
+        for seed in range(6):
+            scenario = robot.reset(seed, family="pour")
+            for plan_step in robot.reference_plan(scenario):
+                result = robot.execute(plan_step)
+                if not result.ok:
+                    break
+            ok, reason = robot.world.task_done()
+            outcomes.append((seed, scenario.targets, ok, reason if ok else result.reason + "; "
+                             + reason))
+        assert sum(1 for o in outcomes if o[1][0] == "bottle") >= 4  # mostly bottles
+        assert all(ok for _, _, ok, _ in outcomes), [o for o in outcomes if not o[2]]
+    finally:
+        robot.close()
+
+
 def test_water_and_toggle(robot):
     world = robot.world
     robot.reset(0)
