@@ -346,9 +346,14 @@ class Session:
                 raise StageFailure(S.OBSERVING, f"no object with intent within "
                                    f"{self.settings.observe_timeout_s:g} s")
         labels = trigger.labels()
+        chosen = trigger.chosen()
+        left_out = [o for o in trigger.sequence if o not in chosen]
         self._emit(SessionLog(self._t_ns, "info", "objects with intent, in gaze order: "
-                              + ", ".join(f"{o.label}#{o.object_id} (p={o.peak:.2f})"
-                                          for o in trigger.sequence)))
+                              + ", ".join(f"{o.label}#{o.object_id} (p={o.peak:.2f}, "
+                                          f"{o.evidence:.2f} s)" for o in chosen)
+                              + ("; left out (little evidence): " + ", ".join(
+                                  f"{o.label}#{o.object_id} ({o.evidence:.2f} s)"
+                                  for o in left_out) if left_out else "")))
         return labels
 
     def _infer(self, labels: list[str]) -> list[Intention]:

@@ -1,10 +1,21 @@
 """When to stop observing: the objects with intent, in gaze order, once the sequence settles.
 
 The intent classifier gives p(intent) per tracked object at every gaze sample. An object
-joins the sequence once its probability stays above the threshold for `hold_s` (one noisy
-sample is not intent). The sequence is handed to the LLM when no new object has joined for
-`settle_s`: a user who means "kettle, then cup" looks at the kettle, then at the cup, and the
-trigger waits long enough to see the second one.
+joins the sequence once it has gathered `hold_s` of intent evidence in one run above the
+threshold: each second above it counts by how far above, (p - threshold) / (1 - threshold).
+A classifier that says 0 or 1 (dwell) joins an object after `hold_s` above the threshold, as
+a plain hold would; a graded one (mindeye-net) joins an object it is sure of (p = 0.9) within
+a third of a second, while a glance that lifts a distractor to 0.6 for half a second gathers
+a fifth of that and does not join. One noisy sample is never intent.
+
+The sequence is handed to the LLM when no new object has joined for `settle_s` (a user who
+means "kettle, then cup" looks at the kettle, then at the cup, and the trigger waits long
+enough to see the second one), or at once when `max_objects` have joined.
+
+`relative` > 0 leaves out, at the end, objects whose evidence stayed under that fraction of
+the strongest one's. It is off by default: while the trigger waits for the sequence to
+settle, the user goes on looking at the last object, so its evidence grows and an earlier
+target (the kettle of "kettle, then cup") would be dropped.
 """
 
 from __future__ import annotations
@@ -19,6 +30,7 @@ class IntentObject:
     since_ns: int  # when its probability first crossed the threshold (start of the intent)
     joined_ns: int  # when it joined the sequence (after the hold)
     peak: float = 0.0
+    evidence: float = 0.0  # seconds of weighted intent gathered (see the module docstring)
 
 
 @dataclass
@@ -27,25 +39,40 @@ class IntentTrigger:
     hold_s: float = 0.25
     settle_s: float = 2.0
     max_objects: int = 3
+    relative: float = 0.0
     sequence: list[IntentObject] = field(default_factory=list)
     _above_since: dict[int, int] = field(default_factory=dict)
+    _evidence: dict[int, float] = field(default_factory=dict)
+    _last_ns: int | None = None
+
+    def _weight(self, p: float) -> float:
+        return (p - self.threshold) / max(1e-6, 1.0 - self.threshold)
 
     def update(self, t_ns: int, scores: dict[int, float], labels: dict[int, str]) -> None:
-        joined = {o.object_id for o in self.sequence}
+        dt = 0.0 if self._last_ns is None else max(0.0, (t_ns - self._last_ns) / 1e9)
+        dt = min(dt, 0.1)  # a gap in the scores is no evidence
+        self._last_ns = t_ns
+        members = {o.object_id: o for o in self.sequence}
         for object_id, p in scores.items():
-            if object_id in joined:
-                for o in self.sequence:
-                    if o.object_id == object_id:
-                        o.peak = max(o.peak, float(p))
+            p = float(p)
+            member = members.get(object_id)
+            if member is not None:
+                member.peak = max(member.peak, p)
+                if p > self.threshold:
+                    member.evidence += self._weight(p) * dt
                 continue
             if p > self.threshold:
                 since = self._above_since.setdefault(object_id, t_ns)
-                if t_ns - since >= self.hold_s * 1e9 and len(self.sequence) < self.max_objects:
+                gathered = self._evidence.get(object_id, 0.0) + self._weight(p) * dt
+                self._evidence[object_id] = gathered
+                if gathered >= self.hold_s and len(self.sequence) < self.max_objects:
                     label = labels.get(object_id)
                     if label is not None:
-                        self.sequence.append(IntentObject(object_id, label, since, t_ns, float(p)))
+                        self.sequence.append(IntentObject(object_id, label, since, t_ns, p,
+                                                          gathered))
             else:
                 self._above_since.pop(object_id, None)
+                self._evidence.pop(object_id, None)
 
     def ready(self, t_ns: int) -> bool:
         if not self.sequence:
@@ -54,10 +81,17 @@ class IntentTrigger:
             return True
         return t_ns - self.sequence[-1].joined_ns >= self.settle_s * 1e9
 
+    def chosen(self) -> list[IntentObject]:
+        """The sequence without the objects whose evidence is far below the strongest one's."""
+        if not self.sequence:
+            return []
+        best = max(o.evidence for o in self.sequence)
+        return [o for o in self.sequence if o.evidence >= self.relative * best]
+
     def labels(self) -> list[str]:
         """Labels in gaze order, de-duplicated (two cups are one "cup" to the LLM)."""
         seen: list[str] = []
-        for o in self.sequence:
+        for o in self.chosen():
             if o.label not in seen:
                 seen.append(o.label)
         return seen
