@@ -16,10 +16,14 @@ import click
 @click.option("--seed", default=0, show_default=True, type=int, help="Same seed, same dataset.")
 @click.option("--rate-hz", default=200.0, show_default=True, type=click.FloatRange(10, 2000),
               help="Gaze sampling rate (200 = Pupil Cloud; 120 = a realtime stream).")
+@click.option("--accuracy-deg", default=None, type=click.FloatRange(0, 10),
+              help="Every subject's mean calibration offset in degrees (default: drawn per "
+                   "subject, 3.5-5.5, Pupil Invisible uncorrected; 2 is about what offset "
+                   "correction leaves, as the simulated user of `eval system` has).")
 @click.option("--force", is_flag=True, help="Write into OUT even if it already holds recordings.")
 @click.option("--json", "as_json", is_flag=True, help="Print the written recordings as JSON.")
-def command(out: str, subjects: int, minutes: float, seed: int, rate_hz: float, force: bool,
-            as_json: bool) -> None:
+def command(out: str, subjects: int, minutes: float, seed: int, rate_hz: float,
+            accuracy_deg: float | None, force: bool, as_json: bool) -> None:
     """Write simulated format-v1 recordings with intents into OUT (one folder per recording).
 
     200 Hz gaze (or --rate-hz) on a 1088 x 1080 scene (Pupil Invisible), 1-5 objects per trial, objects
@@ -42,7 +46,8 @@ def command(out: str, subjects: int, minutes: float, seed: int, rate_hz: float, 
         raise MindeyeError(f"{out}: already holds recordings; pass --force to overwrite them, "
                            "or choose an empty folder")
     written = synth_dataset(target, subjects=subjects, minutes=minutes, seed=seed,
-                            progress=not as_json and sys.stderr.isatty(), rate_hz=rate_hz)
+                            progress=not as_json and sys.stderr.isatty(), rate_hz=rate_hz,
+                            accuracy_deg=accuracy_deg)
     if as_json:
         click.echo(json.dumps({"recordings": [str(p) for p in written]}, indent=2))
     else:

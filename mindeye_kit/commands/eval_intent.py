@@ -18,8 +18,9 @@ import click
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--epochs", type=int, default=4, show_default=True,
               help="Most epochs per fold (early stopping may end sooner).")
-@click.option("--max-windows", type=int, default=6000, show_default=True,
-              help="Training windows per fold, sub-sampled uniformly (same for every model).")
+@click.option("--max-windows", type=int, default=12000, show_default=True,
+              help="Training windows per fold, contested windows first (docs/intent.md); the "
+                   "same for every model.")
 @click.option("--stride", type=int, default=3, show_default=True,
               help="Window ends every STRIDE samples (30 Hz grid), training and testing.")
 @click.option("--balance", is_flag=True,

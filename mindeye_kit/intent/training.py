@@ -3,10 +3,10 @@ stopping on validation loss, deterministic under a seed.
 
 Cost control (applied identically to every model, documented in docs/intent.md): windows end
 every `stride` grid samples, only candidate objects give windows (windows.py), and a fold's
-training set is sub-sampled to at most `max_train_windows` windows. The sub-sample keeps the
-windows that matter most first: every window that ends where some candidate is intent (the
-positives, and the negatives that compete with them at that moment), then easy negatives
-uniformly. On GAIPAT only 2% of windows are intent, so a uniform sub-sample of 6000 left about
+training set is sub-sampled to at most `max_train_windows` windows. The sub-sample favours the
+windows that matter most: those that end where some candidate is intent (the positives, and
+the negatives that compete with them at that moment) fill up to 2/3 of it, and easy negatives,
+sampled uniformly, the rest. On GAIPAT only 2% of windows are intent, so a uniform sub-sample of 6000 left about
 120 positives. Sampling changes the class prior; the checkpoint records the logit offset that
 restores the full training set's prior (King & Zeng's prior correction), so probabilities keep
 their meaning.
@@ -65,6 +65,9 @@ def split_by_recording(n: int, fraction: float, rng: np.random.Generator):
     return np.sort(order[n_val:]), np.sort(order[:n_val])
 
 
+HARD_SHARE = 2 / 3
+
+
 def _subsample(ws: WindowSet, limit: int, rng: np.random.Generator) -> WindowSet:
     """At most `limit` windows: those at window ends with an intent candidate first."""
     if not limit or len(ws) <= limit:
@@ -73,10 +76,12 @@ def _subsample(ws: WindowSet, limit: int, rng: np.random.Generator) -> WindowSet
     end = end.ravel()
     contested = np.isin(end, end[ws.labels.astype(bool)])
     hard, easy = np.flatnonzero(contested), np.flatnonzero(~contested)
-    if hard.size >= limit:
-        keep = rng.choice(hard, size=limit, replace=False)
-    else:
-        keep = np.concatenate([hard, rng.choice(easy, size=limit - hard.size, replace=False)])
+    # Contested windows take at most HARD_SHARE of the budget, so that a dataset where intent
+    # is common (the synthetic one: 21%) still trains on natural viewing.
+    n_hard = min(hard.size, max(limit - easy.size, int(limit * HARD_SHARE)))
+    n_easy = min(easy.size, limit - n_hard)
+    keep = np.concatenate([rng.choice(hard, size=n_hard, replace=False),
+                           rng.choice(easy, size=n_easy, replace=False)])
     return ws.subset(np.sort(keep))
 
 

@@ -292,11 +292,14 @@ def subject_behaviour(rng: np.random.Generator) -> tuple[SubjectParams, ViewingP
 
 
 def synth_dataset(out, *, subjects: int = 8, minutes: float = 120.0, seed: int = 0,
-                  progress: bool = False, rate_hz: float = GAZE_RATE_HZ) -> list[Path]:
+                  progress: bool = False, rate_hz: float = GAZE_RATE_HZ,
+                  accuracy_deg: float | None = None) -> list[Path]:
     """Write the dataset into `out/<recording id>/`; returns the recording folders.
 
     `minutes` is the total over all subjects. Each subject's share is split into recordings of
-    about RECORDING_MINUTES, two thirds intentional trials and one third natural gaze."""
+    about RECORDING_MINUTES, two thirds intentional trials and one third natural gaze.
+    `accuracy_deg` fixes every subject's mean calibration offset (an offset-corrected tracker);
+    by default each subject draws its own."""
     from ..recording import write_recording
 
     out = Path(out)
@@ -308,6 +311,8 @@ def synth_dataset(out, *, subjects: int = 8, minutes: float = 120.0, seed: int =
             n = max(1, int(round(total / RECORDING_MINUTES)))
             plan += [(s, kind, total / n, i) for i in range(n)]
     behaviours = [subject_behaviour(np.random.default_rng([seed, s])) for s in range(subjects)]
+    if accuracy_deg is not None:
+        behaviours = [(p.with_(accuracy_deg=float(accuracy_deg)), v, h) for p, v, h in behaviours]
     iterator = plan
     if progress:
         from tqdm import tqdm

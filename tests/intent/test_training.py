@@ -100,14 +100,17 @@ def test_sub_sample_keeps_every_contested_window_and_the_prior_offset_restores_t
     from mindeye_kit.intent.training import _subsample, prior_logit_offset, windows_for
 
     ws = windows_for(tracks[:4], SPEC, 3)
-    limit = int(ws.labels.sum()) * 3
+    ends = {(r, t) for r, t, y in zip(ws.recording, ws.t_ns, ws.labels) if y}
+    rivals = sum((r, t) in ends for r, t in zip(ws.recording, ws.t_ns))
+    limit = rivals * 3 // 2 + 2  # room for every contested window in 2/3 of the budget
     assert limit < len(ws)
     sub = _subsample(ws, limit, np.random.default_rng(0))
     assert len(sub) == limit
     assert sub.labels.sum() == ws.labels.sum()  # no positive is dropped
-    ends = {(r, t) for r, t, y in zip(ws.recording, ws.t_ns, ws.labels) if y}
-    rivals = sum((r, t) in ends for r, t in zip(ws.recording, ws.t_ns))
     assert sum((r, t) in ends for r, t in zip(sub.recording, sub.t_ns)) == rivals
+    # With a smaller budget, easy negatives still get their third.
+    small = _subsample(ws, 300, np.random.default_rng(0))
+    assert sum((r, t) not in ends for r, t in zip(small.recording, small.t_ns)) == 100
     # The offset moves a logit learnt at the sampled rate back to the full rate.
     full, sampled = float(ws.labels.mean()), float(sub.labels.mean())
     assert sampled > full

@@ -109,3 +109,19 @@ def test_very_short_datasets_still_make_valid_recordings(tmp_path):
     assert len(folders) == 4
     for folder in folders:
         assert [p for p in validate_recording(folder) if p.severity == "error"] == []
+
+
+def test_accuracy_deg_sets_every_subjects_calibration_offset(tmp_path):
+    import math
+
+    from mindeye_kit.sim.eyes import PX_PER_DEG
+    from mindeye_kit.sim.synth import synth_dataset
+
+    def offsets(folders):
+        return [math.hypot(*read_recording(f).info["calibration_offset_px"]) for f in folders]
+
+    drawn = offsets(synth_dataset(tmp_path / "drawn", subjects=3, minutes=0.6, seed=2))
+    corrected = offsets(synth_dataset(tmp_path / "fixed", subjects=3, minutes=0.6, seed=2,
+                                      accuracy_deg=0.0))
+    assert max(drawn) > PX_PER_DEG  # uncorrected: degrees of offset
+    assert corrected == [0.0] * len(corrected)
