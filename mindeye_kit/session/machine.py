@@ -172,6 +172,7 @@ class Session:
         self._confirm_target = None  # the confirmer fed while confirming
         self._speech_notice_given = False
         self._rejected: set[str] = set()
+        self._rejected_sets: dict[frozenset, int] = {}  # object set -> rejections
         self._stream_listeners: list[Callable[[Any], None]] = []
         self._paused_ns = 0  # gaze time spent paused (stream-time limits skip it)
         self._paused_wall_s = 0.0
@@ -372,22 +373,12 @@ class Session:
         return intentions
 
     def _not_yet_rejected(self, result) -> list[Intention]:
-        """Up to max_candidates intentions, skipping those the user already rejected in an
-        earlier attempt (a deterministic LLM would offer the same ones again), filled from the
-        LLM's wider ranking where it has one."""
-        rejected = self._rejected
+        """The candidates to ask in this attempt (see `next_candidates`), from the LLM's top
+        three and its wider ranking where it has one."""
         pool = list(result.intentions) + [c for c in getattr(result, "candidates", []) or []
                                           if c not in result.intentions]
-        fresh, seen = [], set()
-        for c in pool:
-            key = c.text.strip().lower()
-            if key in rejected or key in seen:
-                continue
-            seen.add(key)
-            fresh.append(c)
-        if not fresh:  # everything was rejected before: ask again rather than nothing
-            fresh = list(result.intentions)
-        return fresh[: self.settings.max_candidates]
+        return next_candidates(pool, self._rejected, self._rejected_sets,
+                               self.settings.max_candidates)
 
     def _confirm(self, candidates: list[Intention]) -> Intention:
         scene_size = self._scene_size()
@@ -404,6 +395,8 @@ class Session:
             answers.append(answer.value)
             if answer is Answer.REJECT:
                 self._rejected.add(intention.text.strip().lower())
+                key = _object_set(intention)
+                self._rejected_sets[key] = self._rejected_sets.get(key, 0) + 1
             if answer is Answer.AGREE:
                 self.confirmed = intention
                 self._record_intent(intention)
@@ -756,6 +749,34 @@ class Session:
         except Exception as exc:  # noqa: BLE001 - saving must never crash the end of a session
             self._emit(SessionLog(self._t_ns, "error",
                                   f"recording not saved: {describe_exception(exc)}"))
+
+
+def _object_set(intention: Intention) -> frozenset:
+    return frozenset(o.strip().lower() for o in intention.objects)
+
+
+def next_candidates(pool: list[Intention], rejected: set[str],
+                    rejected_sets: dict[frozenset, int], k: int) -> list[Intention]:
+    """Up to k candidates from `pool` (best first) for a new attempt.
+
+    - Those the user already rejected come last (a deterministic LLM would offer the same
+      ones again; a rejected one is asked again only when nothing new is left, since an
+      answer can be a slip).
+    - Among the new ones, those about a set of objects the user has rejected less often come
+      first (stable otherwise): a user who said no to "boil water in the kettle" and "pour
+      hot water from the kettle" likely does not mean the kettle at all (the intent stage
+      can take a distractor next to the target for an intended object), so "bring me the
+      apple" is asked before a third question about the kettle.
+    """
+    fresh, again, seen = [], [], set()
+    for c in pool:
+        key = c.text.strip().lower()
+        if key in seen:
+            continue
+        seen.add(key)
+        (again if key in rejected else fresh).append(c)
+    fresh.sort(key=lambda c: rejected_sets.get(_object_set(c), 0))
+    return (fresh + again)[:k]
 
 
 def _event_name(event: SessionEvent) -> str:
