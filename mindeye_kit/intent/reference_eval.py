@@ -1,0 +1,123 @@
+"""How much a model can get from gaze alone: model-free and learned references for target_top1.
+
+`python -m mindeye_kit.intent.reference_eval DATASET [--json]` reports, over the labelled
+segments of a dataset:
+- `nearest_median_gaze`: the visible object nearest the median gaze of the last 0.5, 1, 1.5 and
+  2 s before each segment end (evaluation.py's reference, at several lengths);
+- `learned_ranker_loso`: a logistic regression over richer gaze history, trained leave one
+  subject out: per object and per time bin of the last 3 s, the log distance from the bin's
+  median gaze, the share of samples for which it is the nearest object, and whether the bin
+  has gaze at all. It sees every visible object, not only 6 candidates.
+
+Neither is an intent classifier: they only answer the segment-end question, with the objects'
+boxes and the whole recent history in hand. They say what the gaze itself holds, so that a
+network's target_top1 can be read against it (docs/results.md, GAIPAT).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+BINS_S = ((0.0, 0.25), (0.25, 0.5), (0.5, 0.75), (0.75, 1.0), (1.0, 1.5), (1.5, 2.0), (2.0, 3.0))
+FAR_PX = 1000.0
+
+
+def visible_boxes(objects, t_ns: int) -> tuple[np.ndarray, np.ndarray]:
+    """Ids and boxes of the objects present at t_ns (last row at or before it)."""
+    ids, boxes = [], []
+    for oid in np.unique(objects.object_id):
+        rows = np.flatnonzero((objects.object_id == oid) & (objects.t_ns <= t_ns))
+        if rows.size == 0:
+            continue
+        box = objects.box[rows[np.argmax(objects.t_ns[rows])]]
+        if np.isfinite(box).all():
+            ids.append(int(oid))
+            boxes.append(box)
+    return np.asarray(ids, np.int64), np.asarray(boxes, np.float64).reshape(-1, 4)
+
+
+def segment_rows(rec):
+    """Per labelled segment: (target id, ids, (n_objects, n_features) history features)."""
+    g = rec.gaze
+    out = []
+    for seg in rec.intents:
+        ids, boxes = visible_boxes(rec.objects, seg.end_ns)
+        if ids.size == 0:
+            continue
+        cx, cy = (boxes[:, 0] + boxes[:, 2]) / 2, (boxes[:, 1] + boxes[:, 3]) / 2
+        cols = []
+        for near, far in BINS_S:
+            lo = np.searchsorted(g.t_ns, seg.end_ns - int(far * 1e9), side="left")
+            hi = np.searchsorted(g.t_ns, seg.end_ns - int(near * 1e9), side="right")
+            ok = g.valid[lo:hi] & np.isfinite(g.x[lo:hi]) & np.isfinite(g.y[lo:hi])
+            if ok.any():
+                xs, ys = g.x[lo:hi][ok], g.y[lo:hi][ok]
+                dist = np.hypot(cx - np.median(xs), cy - np.median(ys))
+                nearest = np.hypot(cx[:, None] - xs, cy[:, None] - ys).argmin(axis=0)
+                share = np.bincount(nearest, minlength=ids.size) / xs.size
+                cols += [np.log1p(dist / 20.0), share, np.ones(ids.size)]
+            else:
+                cols += [np.full(ids.size, np.log1p(FAR_PX / 20.0)), np.zeros(ids.size),
+                         np.zeros(ids.size)]
+        out.append((int(seg.object_id), ids, np.stack(cols, axis=1)))
+    return out
+
+
+def learned_ranker_loso(recordings) -> dict:
+    from sklearn.linear_model import LogisticRegression
+
+    per_subject: dict[str, list] = {}
+    for rec in recordings:
+        per_subject.setdefault(rec.subject, []).extend(segment_rows(rec))
+    result = {}
+    for held_out in sorted(per_subject):
+        train = [r for s, rows in per_subject.items() if s != held_out for r in rows]
+        x = np.concatenate([f for _, _, f in train])
+        y = np.concatenate([ids == target for target, ids, _ in train])
+        model = LogisticRegression(max_iter=2000).fit(x, y)
+        rows = per_subject[held_out]
+        hits = [ids[int(np.argmax(model.decision_function(f)))] == t for t, ids, f in rows]
+        result[held_out] = float(np.mean(hits)) if hits else float("nan")
+    values = list(result.values())
+    return {"mean": float(np.mean(values)), "std": float(np.std(values)), "per_subject": result}
+
+
+def reference_report(recordings) -> dict:
+    from .evaluation import nearest_median_gaze_top1
+
+    return {"segments": sum(len(r.intents) for r in recordings),
+            "nearest_median_gaze": {f"last_{s:g}s": nearest_median_gaze_top1(recordings, s)[0]
+                                    for s in (0.5, 1.0, 1.5, 2.0)},
+            "learned_ranker_loso": learned_ranker_loso(recordings)}
+
+
+def main(argv=None) -> None:
+    from ..errors import MindeyeError
+    from .data import check_usable, load_recordings
+
+    parser = argparse.ArgumentParser(prog="python -m mindeye_kit.intent.reference_eval",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("dataset")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+    try:
+        recordings = load_recordings(args.dataset, progress=False)
+        check_usable(recordings, where=args.dataset)
+    except MindeyeError as exc:
+        raise SystemExit(f"error: {exc}") from None
+    report = reference_report(recordings)
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return
+    print(f"{report['segments']} segments")
+    for name, value in report["nearest_median_gaze"].items():
+        print(f"nearest to the median gaze, {name}: {value:.3f}")
+    ranker = report["learned_ranker_loso"]
+    print(f"learned ranker, LOSO: {ranker['mean']:.3f} ± {ranker['std']:.3f}")
+
+
+if __name__ == "__main__":
+    main()
