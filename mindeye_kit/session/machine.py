@@ -171,7 +171,7 @@ class Session:
         self._trigger: IntentTrigger | None = None
         self._confirm_target = None  # the confirmer fed while confirming
         self._speech_notice_given = False
-        self._rejected: set[str] = set()
+        self._rejected: dict[str, int] = {}  # lower-case candidate text -> rejections
         self._rejected_sets: dict[frozenset, int] = {}  # object set -> rejections
         self._stream_listeners: list[Callable[[Any], None]] = []
         self._paused_ns = 0  # gaze time spent paused (stream-time limits skip it)
@@ -394,7 +394,8 @@ class Session:
             self._emit(Answered(self._t_ns, intention, answer))
             answers.append(answer.value)
             if answer is Answer.REJECT:
-                self._rejected.add(intention.text.strip().lower())
+                text = intention.text.strip().lower()
+                self._rejected[text] = self._rejected.get(text, 0) + 1
                 key = _object_set(intention)
                 self._rejected_sets[key] = self._rejected_sets.get(key, 0) + 1
             if answer is Answer.AGREE:
@@ -755,13 +756,14 @@ def _object_set(intention: Intention) -> frozenset:
     return frozenset(o.strip().lower() for o in intention.objects)
 
 
-def next_candidates(pool: list[Intention], rejected: set[str],
+def next_candidates(pool: list[Intention], rejected: dict[str, int],
                     rejected_sets: dict[frozenset, int], k: int) -> list[Intention]:
     """Up to k candidates from `pool` (best first) for a new attempt.
 
-    - Those the user already rejected come last (a deterministic LLM would offer the same
-      ones again; a rejected one is asked again only when nothing new is left, since an
-      answer can be a slip).
+    - Those the user already rejected (`rejected`: lower-case text -> times) come after the
+      new ones: a deterministic LLM would offer the same ones again.
+    - But an answer can be a slip: when the LLM's best candidate was rejected once only, it
+      is asked once more, as the attempt's last question.
     - Among the new ones, those about a set of objects the user has rejected less often come
       first (stable otherwise): a user who said no to "boil water in the kettle" and "pour
       hot water from the kettle" likely does not mean the kettle at all (the intent stage
@@ -776,6 +778,8 @@ def next_candidates(pool: list[Intention], rejected: set[str],
         seen.add(key)
         (again if key in rejected else fresh).append(c)
     fresh.sort(key=lambda c: rejected_sets.get(_object_set(c), 0))
+    if pool and rejected.get(pool[0].text.strip().lower()) == 1 and k > 1:
+        return fresh[: k - 1] + [pool[0]]
     return (fresh + again)[:k]
 
 
