@@ -10,7 +10,10 @@ a fifth of that and does not join. One noisy sample is never intent.
 
 The sequence is handed to the LLM when no new object has joined for `settle_s` (a user who
 means "kettle, then cup" looks at the kettle, then at the cup, and the trigger waits long
-enough to see the second one), or at once when `max_objects` have joined.
+enough to see the second one). More than `max_objects` may join meanwhile; the LLM then gets
+the `max_objects` with the most evidence, in gaze order. Ending as soon as three had joined
+handed the LLM the objects of the user's first look around the table (a graded classifier
+lifts those too), before the user had looked at the cup they meant.
 
 `relative` > 0 leaves out, at the end, objects whose evidence stayed under that fraction of
 the strongest one's. It is off by default: while the trigger waits for the sequence to
@@ -65,7 +68,7 @@ class IntentTrigger:
                 since = self._above_since.setdefault(object_id, t_ns)
                 gathered = self._evidence.get(object_id, 0.0) + self._weight(p) * dt
                 self._evidence[object_id] = gathered
-                if gathered >= self.hold_s and len(self.sequence) < self.max_objects:
+                if gathered >= self.hold_s:
                     label = labels.get(object_id)
                     if label is not None:
                         self.sequence.append(IntentObject(object_id, label, since, t_ns, p,
@@ -77,16 +80,16 @@ class IntentTrigger:
     def ready(self, t_ns: int) -> bool:
         if not self.sequence:
             return False
-        if len(self.sequence) >= self.max_objects:
-            return True
         return t_ns - self.sequence[-1].joined_ns >= self.settle_s * 1e9
 
     def chosen(self) -> list[IntentObject]:
-        """The sequence without the objects whose evidence is far below the strongest one's."""
+        """The `max_objects` members with the most evidence, in gaze order, without those
+        under `relative` of the strongest one's."""
         if not self.sequence:
             return []
-        best = max(o.evidence for o in self.sequence)
-        return [o for o in self.sequence if o.evidence >= self.relative * best]
+        top = sorted(self.sequence, key=lambda o: -o.evidence)[: self.max_objects]
+        best = top[0].evidence
+        return [o for o in self.sequence if o in top and o.evidence >= self.relative * best]
 
     def labels(self) -> list[str]:
         """Labels in gaze order, de-duplicated (two cups are one "cup" to the LLM)."""

@@ -50,3 +50,21 @@ def test_an_object_with_little_evidence_is_left_out_against_a_strong_one():
     even = IntentTrigger(threshold=0.5, hold_s=0.25)
     feed(even, [(1.0, {3: 0.9}), (1.0, {1: 0.9, 3: 0.2})])
     assert even.labels() == ["kettle", "apple"]
+
+
+def test_a_first_look_around_does_not_end_observing_before_the_targets():
+    # the first look lifts three distractors just enough to join; then the user dwells on the
+    # kettle and the cup (id 4) they mean
+    trigger = IntentTrigger(threshold=0.5, hold_s=0.25, settle_s=2.0, max_objects=3)
+    labels = {**LABELS, 4: "cup"}
+    t = 0
+    for seconds, scores in [(0.4, {1: 0.9}), (0.4, {2: 0.9}), (0.4, {3: 0.9}),
+                            (1.5, {3: 0.92}), (1.5, {4: 0.92}), (2.1, {4: 0.2})]:
+        for _ in range(int(round(seconds * 30))):
+            trigger.update(t, scores, labels)
+            t += DT
+        if seconds == 0.4 and scores.get(3):
+            assert len(trigger.sequence) == 3 and not trigger.ready(t)
+    assert trigger.ready(t)
+    assert [o.label for o in trigger.sequence] == ["apple", "bowl", "kettle", "cup"]
+    assert trigger.labels()[-2:] == ["kettle", "cup"] and len(trigger.labels()) == 3
