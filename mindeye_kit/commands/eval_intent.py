@@ -86,10 +86,12 @@ def command(dataset, protocol, folds, models, seed, epochs, max_windows, stride,
                  for k in ("accuracy", "balanced_accuracy", "f1", "target_top1")
                  if e[k]["mean"] is not None]
         click.echo(f"  {name:12s} " + ", ".join(parts))
-    if "reference" in result:
-        ref = result["reference"]["nearest_median_gaze_top1"]
-        if ref["mean"] is not None:
-            click.echo(f"  reference: nearest object to median gaze (last 1 s) target_top1 "
-                       f"{100 * ref['mean']:.2f} ± {100 * ref['std']:.2f}%")
+    ref = result.get("reference", {}).get("nearest_median_gaze_top1")
+    if ref and ref["mean"] is not None:
+        click.echo(f"  reference: nearest object to median gaze (last 1 s) target_top1 "
+                   f"{100 * ref['mean']:.2f} ± {100 * ref['std']:.2f}%")
+    ceiling = result["reference"]["target_top1_ceiling"]
+    if ceiling["mean"] is not None:
+        click.echo(f"  target_top1 ceiling (targets sharing an end): {100 * ceiling['mean']:.2f}%")
     if report_dir:
         click.echo(f"report: {report_dir}/report.md")

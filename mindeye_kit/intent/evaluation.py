@@ -5,7 +5,9 @@ settings (TrainConfig) and evaluates on the held-out part.
 Metrics per fold: accuracy, balanced accuracy, F1 of the intent class over candidate windows
 (windows.py: the same candidates for every model), and target_top1 over labelled segments.
 Also, as a model-free reference, `nearest_median_gaze_top1`: the visible object whose box centre
-is nearest to the median gaze of the last second before each segment end.
+is nearest to the median gaze of the last second before each segment end; and
+`target_top1_ceiling`, the share of segments that can be top-1 at all (the targets of one
+multi-object intention share their end, and only one of them can score highest).
 """
 
 from __future__ import annotations
@@ -49,6 +51,13 @@ def loso_splits(tracks: list[RecordingTracks]):
         train_idx = np.array([i for i, t in enumerate(tracks) if t.subject != s])
         out.append((s, train_idx, test))
     return out
+
+
+def target_top1_ceiling(tracks: list[RecordingTracks]) -> float:
+    """The best target_top1 any model can reach: segments that end at the same moment in the
+    same recording (the targets of one multi-object intention) can have one top object only."""
+    ends = [(t.recording_id, end) for t in tracks for _oid, _start, end in t.segments]
+    return len(set(ends)) / len(ends) if ends else float("nan")
 
 
 def nearest_median_gaze_top1(recordings, last_s: float = 1.0) -> tuple[float, int]:
@@ -101,7 +110,7 @@ def evaluate(tracks: list[RecordingTracks], protocol: str, models: list[str], *,
     started = time.perf_counter()
     per_model: dict[str, list[dict]] = {m: [] for m in models}
     curves: dict[str, list] = {m: [[], []] for m in models}
-    reference = []
+    reference, ceiling = [], []
     bar = tqdm(total=len(splits) * len(models), desc=f"{protocol}", unit="fit",
                disable=not progress, dynamic_ncols=True)
     for fi, (name, tr_idx, te_idx) in enumerate(splits):
@@ -109,6 +118,7 @@ def evaluate(tracks: list[RecordingTracks], protocol: str, models: list[str], *,
         test_tracks = [tracks[i] for i in te_idx]
         test_sets = [sliding_windows(t, spec, eval_stride) for t in test_tracks]
         queries = [q for t in test_tracks for q in segment_queries(t, spec)]
+        ceiling.append(target_top1_ceiling(test_tracks))
         if recordings is not None:
             ref, _ = nearest_median_gaze_top1([recordings[i] for i in te_idx])
             reference.append(ref)
@@ -151,8 +161,9 @@ def evaluate(tracks: list[RecordingTracks], protocol: str, models: list[str], *,
             entry["per_subject"] = {r["test"]: {k: r[k] for k in METRICS} for r in rows}
         result["models"][model] = entry
         curves[model] = (lab, pr)
+    result["reference"] = {"target_top1_ceiling": mean_std(ceiling)}
     if reference:
-        result["reference"] = {"nearest_median_gaze_top1": mean_std(reference)}
+        result["reference"]["nearest_median_gaze_top1"] = mean_std(reference)
     result["settings"] = {"folds": len(splits), "seed": seed, "eval_stride": eval_stride,
                           "spec": spec.to_dict(), "train": asdict(cfg),
                           "recordings": len(tracks),

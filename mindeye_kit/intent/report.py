@@ -65,9 +65,13 @@ def write_report(result: dict, curves: dict, out_dir: Path | str) -> Path:
         e = result["models"][m]
         lines.append(f"| {m} | {_pct(e['accuracy'])} | {_pct(e['balanced_accuracy'])} | "
                      f"{_pct(e['f1'])} | {_pct(e['target_top1'])} | {e['auc']:.3f} |")
-    if "reference" in result:
+    reference = result.get("reference", {})
+    if "nearest_median_gaze_top1" in reference:
         lines += ["", "Reference (no model): nearest object to the median gaze of the last second, "
-                  f"target top-1 {_pct(result['reference']['nearest_median_gaze_top1'])} %."]
+                  f"target top-1 {_pct(reference['nearest_median_gaze_top1'])} %."]
+    if "target_top1_ceiling" in reference:
+        lines += ["", "Ceiling of target top-1 (segments that share their end with another "
+                  f"target can't all be top-1): {_pct(reference['target_top1_ceiling'])} %."]
     lines += ["", "![accuracy](accuracy_per_subject.png)", "", "![ROC](roc.png)", "",
               "## Folds", "", "| model | fold | test | accuracy | bal. acc. | F1 | top-1 | windows |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]

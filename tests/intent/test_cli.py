@@ -53,6 +53,7 @@ def test_eval_intent_json_has_the_issue_shape_and_a_report(run, dataset, tmp_pat
         for key in ("accuracy", "balanced_accuracy", "f1", "target_top1"):
             assert set(entry[key]) == {"mean", "std"} and 0 <= entry[key]["mean"] <= 1
         assert len(entry["folds"]) == 2 and set(entry["per_subject"]) == {"p0", "p1"}
+        assert entry["target_top1"]["mean"] <= result["reference"]["target_top1_ceiling"]["mean"]
     for name in ("report.md", "accuracy_per_subject.png", "roc.png", "results.json"):
         assert (tmp_path / "rep" / name).stat().st_size > 100
 

@@ -160,3 +160,15 @@ def test_rank_weight_trains_a_model_that_still_finds_the_target(tracks):
     assert ranked.trained_on["config"]["rank_weight"] == 1.0
     top1, n = target_top1(segment_queries(tracks[4], SPEC), classifier_from_checkpoint(ranked))
     assert n > 3 and top1 >= 0.75
+
+
+def test_top1_ceiling_counts_targets_that_share_their_end(tracks):
+    from dataclasses import replace
+
+    from mindeye_kit.intent.evaluation import target_top1_ceiling
+
+    assert target_top1_ceiling(tracks) == 1.0  # one target per segment end
+    oid, start, end = tracks[0].segments[0]
+    doubled = replace(tracks[0], segments=[*tracks[0].segments, (oid + 1, start, end)])
+    n = sum(len(t.segments) for t in tracks) + 1
+    assert target_top1_ceiling([doubled, *tracks[1:]]) == pytest.approx((n - 1) / n)
