@@ -120,8 +120,6 @@ class PybulletRobot(GuardedRobot):
             if spec.grasp is None:
                 return (f"{step.skill}: the {label} cannot be grasped by this gripper (it is "
                         f"{2 * spec.footprint * 100:.0f} cm wide or fixed); refused")
-            if self.held is not None and self.held != label:
-                return f"{step.skill}: the gripper already holds the {self.held}; place it first"
         if step.skill == "place":
             if args["target"] == args["object"]:
                 return "place: an object cannot be placed into itself"
@@ -177,9 +175,26 @@ class PybulletRobot(GuardedRobot):
         _, orn = self.world.pose(label)
         return self.world.p.getEulerFromQuaternion(orn)[2]
 
+    def _put_back_held(self, clock, wanted: str) -> tuple[bool, str]:
+        """Before taking `wanted`: put an object the gripper still holds (from an earlier
+        attempt, or a wrong intention) back on its place on the table."""
+        if self.held is None or self.held == wanted:
+            return True, ""
+        if not self.world.in_gripper(self.world.find(self.held)):
+            self.held = None
+            return True, ""
+        held = self.held
+        ok, reason = self._skill_place(clock, held, "table")
+        if not ok:
+            return False, f"the gripper holds the {held} and could not put it back: {reason}"
+        return True, ""
+
     def _skill_grasp(self, clock, object):
         if self.held == object and self.world.in_gripper(self.world.find(object)):
             return True, f"already holding the {object}"
+        ok, reason = self._put_back_held(clock, object)
+        if not ok:
+            return False, f"grasp: {reason}"
         placed = self.world.find(object)
         spec = placed.spec
         target = self.world.to_world(placed, spec.grasp.point)
@@ -406,10 +421,15 @@ class PybulletRobot(GuardedRobot):
             hand = hand + np.clip((aim - tip) * [1, 1, 0], -0.03, 0.03)
             self.arm.settle(clock, hand, tilted, 0.003, 0.3)
         self.arm.wait(clock, hold_s)
-        # Up first, still tilted, then level: turning back at once swings a long spout
-        # through whatever it poured into (the watering can caught the plant and slipped).
+        # Back to level the way it tilted, 5 cm higher: turning level in place swings the
+        # held object's body through what it poured into (the watering can caught the
+        # plant's leaves and was torn out of the fingers).
         self.arm.move(clock, hand + [0, 0, 0.05], tilted, settle_s=0.2)
-        self.arm.move(clock, hand + [0, 0, 0.05], orn)
+        for i in range(steps - 4, -1, -4):
+            back = tilt(orn, tilt_deg * i / steps)
+            hand = hand_for(aim + [0, 0, 0.05], back) + correction
+            hand[2] = max(hand[2], hand0[2] + 0.03)
+            self.arm.move(clock, hand, back, settle_s=0.0)
         if not self.world.in_gripper(placed):
             self.held = None
             return False, f"the {source} slipped out of the gripper while pouring"
@@ -437,8 +457,6 @@ class PybulletRobot(GuardedRobot):
         return True, f"poured from the {source}: {inside} of {emitted} drops in the {target}"
 
     def _skill_water(self, clock, plant):
-        if self.held not in (None, "watering can"):
-            return False, f"water: the gripper holds the {self.held}; place it first"
         ok, reason = self._ensure_held(clock, "watering can")
         if not ok:
             return False, f"water: {reason}"

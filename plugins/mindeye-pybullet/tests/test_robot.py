@@ -82,6 +82,21 @@ def test_reference_pour_plans_succeed_on_random_tables():
         robot.close()
 
 
+def test_a_grasp_while_holding_another_object_puts_that_one_back_first(robot):
+    # a wrong intention left the watering can in the hand; the next attempt fetches the apple
+    world = robot.world
+    robot.reset(0)
+    world.setup([("watering can", (0.46, -0.01), 0.0), ("apple", (0.47, -0.2), 0.0)],
+                family="fetch", targets=("apple",))
+    assert robot.execute(step("grasp", object="watering can")).ok
+    result = robot.execute(step("place", object="apple", target="handover"))
+    assert result.ok, result.reason
+    assert world.task_done()[0], world.task_done()[1]
+    can = world.find("watering can")
+    assert not world.in_gripper(can) and world.tilt_deg(can) < 10
+    assert world.position("watering can")[2] < 0.01  # standing on the table again
+
+
 def test_water_and_toggle(robot):
     world = robot.world
     robot.reset(0)
