@@ -70,12 +70,14 @@ def rank_by_score(llm, objects: list[str], candidates: list[Intention],
 
 
 def pick_diverse(ranked: list[Intention], k: int = MAX_INTENTIONS) -> list[Intention]:
-    """Top k, skipping a candidate whose first two words repeat an already chosen one
-    ("turn on the lamp" / "turn off the lamp"), so three questions ask three things."""
+    """Top k, skipping a candidate whose first two words repeat an already chosen one about
+    the same objects ("turn on the lamp" / "turn off the lamp"), so three questions ask three
+    things; "pour water from the bottle into the mug" and "... into the cup" are two."""
     chosen: list[Intention] = []
-    heads: set[str] = set()
+    heads: set[tuple[str, frozenset]] = set()
     for intention in ranked:
-        head = " ".join(intention.text.lower().split()[:2])
+        head = (" ".join(intention.text.lower().split()[:2]),
+                frozenset(o.lower() for o in intention.objects))
         if head in heads:
             continue
         heads.add(head)

@@ -89,3 +89,16 @@ def test_a_pair_looked_at_the_other_way_round_is_still_offered_before_single_use
     # gaze order still comes first where both ways make sense
     both = [c.text for c in candidate_intentions(["bowl", "box"])]
     assert both.index("put the bowl into the box") < both.index("put the box into the bowl")
+
+
+def test_two_questions_may_start_alike_when_they_are_about_different_objects():
+    from mindeye_kit.reasoning.inference import pick_diverse
+    from mindeye_kit.types import Intention
+
+    ranked = [Intention("pour water from the bottle into the mug", ("bottle", "mug")),
+              Intention("pour water from the bottle into the mug now", ("bottle", "mug")),
+              Intention("pour water from the bottle into the cup", ("bottle", "cup")),
+              Intention("drink from the mug", ("mug",))]
+    texts = [i.text for i in pick_diverse(ranked)]
+    assert texts == ["pour water from the bottle into the mug",
+                     "pour water from the bottle into the cup", "drink from the mug"]
