@@ -84,6 +84,9 @@ CALIBRATE = False
 #   of the same meaning ("flip the switch" -> toggle: "Press a switch ... to flip its state";
 #   "bring me the apple" -> place: "Put the held object ..."), VERB_BONUS;
 # - the object arguments come in the order the intention mentions them, ORDER_BONUS;
+# - the call's first object argument is the intention's direct object (the first of its
+#   objects it names: "turn on the light switch with the kettle" -> toggle(light switch),
+#   not toggle(kettle)), DIRECT_BONUS;
 # - a named location the intention asks for: its name ("on the table"), or, for an intention
 #   addressed to the user ("bring me", "give", "my"), the location described as the user's,
 #   LOCATION_BONUS;
@@ -91,6 +94,7 @@ CALIBRATE = False
 #   "container") given an object of another kind (affordances.roles_of), KIND_PENALTY.
 VERB_BONUS = 3.0
 ORDER_BONUS = 1.0
+DIRECT_BONUS = 2.0
 LOCATION_BONUS = 2.0
 KIND_PENALTY = 3.0
 
@@ -159,6 +163,10 @@ def declared_prior(call: PlanStep, skill: Skill, intention: Intention,
     found = [p for p in positions if p >= 0]
     if len(found) >= 2 and found == sorted(found):
         bonus += ORDER_BONUS
+    named = [(lowered.find(o.lower()), o) for o in intention.objects if o.lower() in lowered]
+    first_arg = next((str(call.args.get(a.name)) for a in skill.args if a.type == "object"), None)
+    if named and first_arg == min(named)[1]:
+        bonus += DIRECT_BONUS
     to_user = verb in DELIVERY_VERBS or bool(USER_WORDS.intersection(words))
     for arg in skill.args:
         value = str(call.args.get(arg.name, ""))

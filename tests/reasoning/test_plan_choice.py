@@ -68,3 +68,21 @@ def test_an_argument_of_the_wrong_kind_costs():
     on_switch = declared_prior(PlanStep("toggle", {"object": "light switch"}), SKILLS["toggle"],
                                switch)
     assert on_switch > on_apple
+
+
+class LikesWord:
+    def __init__(self, word, margin=1.5):
+        self.word, self.margin = word, margin
+
+    def score(self, messages, continuations):
+        return [self.margin if self.word in c else 0.0 for c in continuations]
+
+
+def test_the_main_call_acts_on_the_intentions_direct_object():
+    # a kettle has an on switch too, but "turn on the light switch with the kettle" is about
+    # the light switch; the 135M model liked toggle(kettle)
+    intention = Intention("turn on the light switch with the kettle", ("light switch", "kettle"))
+    plan = choose_plan(LikesWord("kettle"), intention, STANDARD_SKILLS,
+                       ["box", "kettle", "light switch"])
+    calls = [(s.skill, tuple(s.args.values())) for s in plan.steps]
+    assert ("toggle", ("light switch",)) in calls, calls
