@@ -6,6 +6,8 @@ import json
 
 import click
 
+from ._intent_options import model_input_options
+
 
 @click.command("intent")
 @click.argument("dataset", type=click.Path(path_type=str))
@@ -25,17 +27,7 @@ import click
               help="Window ends every STRIDE samples (30 Hz grid), training and testing.")
 @click.option("--balance", is_flag=True,
               help="Weight the intent class by negatives/positives in training (every model).")
-@click.option("--rank-weight", type=float, default=0.0, show_default=True,
-              help="Add a listwise loss (softmax over the candidates at each intent moment) with "
-                   "this weight; 0 is the paper's plain BCE (docs/intent.md).")
-@click.option("--features", "feature_set", type=click.Choice(["paper", "paper+offset"]),
-              default="paper", show_default=True,
-              help="Per-object features: the paper's [gx, gy, ratio], or those plus the gaze's "
-                   "offset from the box centre (docs/intent.md).")
-@click.option("--window", type=int, default=30, show_default=True,
-              help="Window length in samples at the model's 30 Hz.")
-@click.option("--candidates", type=int, default=6, show_default=True,
-              help="Objects scored per window end (those nearest the gaze, by mean ratio).")
+@model_input_options
 @click.option("--threads", type=int, default=None,
               help="torch CPU threads (1 is fastest on a busy machine).")
 @click.option("--json", "as_json", is_flag=True,

@@ -85,3 +85,11 @@ def test_a_missing_checkpoint_names_the_path_and_how_to_make_one(tmp_path):
                                            r"`mindeye train"):
         PluginHost(load_entry_points=False).create("intent_classifier", "mindeye-net",
                                                    {"checkpoint": str(tmp_path / "gone.pt")})
+
+
+def test_cli_feature_choices_are_the_feature_sets():
+    # The CLI lists them without importing numpy (`mindeye --help` stays light): no drift.
+    from mindeye_kit.commands._intent_options import FEATURE_SETS as cli_choices
+    from mindeye_kit.gaze.features import FEATURE_SETS
+
+    assert cli_choices == list(FEATURE_SETS)

@@ -1,0 +1,27 @@
+"""The model-input and loss options that `mindeye train` and `mindeye eval intent` share, so
+both spell and document them once."""
+
+import click
+
+FEATURE_SETS = ["paper", "paper+offset"]  # gaze.features.FEATURE_SETS, without importing numpy
+
+
+def model_input_options(command):
+    """Adds --rank-weight, --features, --window and --candidates (docs/intent.md)."""
+    options = [
+        click.option("--rank-weight", type=float, default=0.0, show_default=True,
+                     help="Add a listwise loss (softmax over the candidates at each intent "
+                          "moment) with this weight; 0 is the paper's plain BCE."),
+        click.option("--features", "feature_set", type=click.Choice(FEATURE_SETS),
+                     default="paper", show_default=True,
+                     help="Per-object features: the paper's [gx, gy, ratio], or those plus the "
+                          "gaze's offset and log distance from the box centre."),
+        click.option("--window", type=int, default=30, show_default=True,
+                     help="Window length in samples at the model's 30 Hz."),
+        click.option("--candidates", type=int, default=6, show_default=True,
+                     help="Objects scored per window end (those nearest the gaze, by mean "
+                          "ratio)."),
+    ]
+    for option in reversed(options):
+        command = option(command)
+    return command
