@@ -75,6 +75,10 @@ def test_bad_datasets_get_one_line_errors(run, dataset, tmp_path, recording_fact
     res = run(["train", str(tmp_path / "nolabels"), "--out", str(tmp_path / "x.pt")])
     assert res.returncode != 0 and "no intent labels" in res.stderr
     assert "Traceback" not in res.stderr
+    for flag, value, said in (("--window", "1", "--window must be at least 2"),
+                              ("--candidates", "0", "--candidates must be at least 1")):
+        res = run(["eval", "intent", str(dataset), flag, value])
+        assert res.returncode == 2 and said in res.stderr and "Traceback" not in res.stderr
 
 
 def test_a_missing_checkpoint_names_the_path_and_how_to_make_one(tmp_path):

@@ -172,3 +172,20 @@ def test_top1_ceiling_counts_targets_that_share_their_end(tracks):
     doubled = replace(tracks[0], segments=[*tracks[0].segments, (oid + 1, start, end)])
     n = sum(len(t.segments) for t in tracks) + 1
     assert target_top1_ceiling([doubled, *tracks[1:]]) == pytest.approx((n - 1) / n)
+
+
+def test_an_offset_checkpoint_round_trips_with_its_feature_set(recording_factory, tmp_path):
+    from mindeye_kit.intent.online import OnlineIntentScorer
+
+    spec = WindowSpec(features="paper+offset")
+    tracks = [recording_tracks(recording_factory(s, seconds=20), spec) for s in range(3)]
+    assert tracks[0].features.shape[-1] == 6
+    ckpt = train("mindeye-net", tracks[:2], spec, TrainConfig(epochs=1, max_train_windows=500),
+                 progress=False)
+    path = save_checkpoint(ckpt, tmp_path / "offset.pt")
+    clf = load_classifier(path, "mindeye-net")
+    assert clf.spec.features == "paper+offset" and len(ckpt.normalisation["mean"]) == 6
+    w = sliding_windows(tracks[2], spec, 9).windows[:20]
+    assert clf.score(w).shape == (20,)
+    scorer = OnlineIntentScorer(clf, scene_size=(640, 480))
+    assert scorer.spec.channels == 6
