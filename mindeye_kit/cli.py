@@ -81,6 +81,19 @@ def _install_plugin_commands() -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
+    """The console script: run the command, then leave at once if a session command allowed
+    it and a timed-out plugin call still runs (session/demo.py, fast_exit_if_calls_linger)."""
+    try:
+        _run(argv)
+    except SystemExit as done:
+        from .session.demo import fast_exit_if_calls_linger
+
+        code = done.code
+        fast_exit_if_calls_linger(code if isinstance(code, int) else (0 if code is None else 1))
+        raise
+
+
+def _run(argv: list[str] | None) -> None:
     try:
         _install_commands()
         _install_plugin_commands()

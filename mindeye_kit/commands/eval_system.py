@@ -83,9 +83,9 @@ def command(trials: int, seed: int, families: str, voice: str, memo_llm: bool,
         write_report(out_dir, summary, results, command_line)
     if as_json:
         click.echo(json.dumps(summary, indent=2))
-        from ..session.demo import exit_if_calls_linger
+        from ..session.demo import allow_fast_exit
 
-        exit_if_calls_linger(0)
+        allow_fast_exit()
         return
     table = Table(title="System evaluation (Table II): successes / trials")
     for column in ("task", *STAGES):
@@ -105,6 +105,6 @@ def command(trials: int, seed: int, families: str, voice: str, memo_llm: bool,
             console.print(f"  {count} x {reason}")
     if out_dir is not None:
         console.print(f"report: {out_dir / 'report.md'}")
-    from ..session.demo import exit_if_calls_linger
+    from ..session.demo import allow_fast_exit
 
-    exit_if_calls_linger(0)
+    allow_fast_exit()

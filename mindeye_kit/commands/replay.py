@@ -92,7 +92,7 @@ def command(recording: Path, speed: str, auto_confirm: bool, out_dir: Path | Non
     from ..errors import ConfigError
     from ..plugins import get_host
     from ..session.components import build_components
-    from ..session.demo import describe_plugins, exit_if_calls_linger, run_headless
+    from ..session.demo import allow_fast_exit, describe_plugins, run_headless
     from ..session.machine import Session, SessionSettings
 
     if speed != "max":
@@ -135,4 +135,4 @@ def command(recording: Path, speed: str, auto_confirm: bool, out_dir: Path | Non
     click.echo(f"log: {session.out_dir / 'session.jsonl'}")
     if session.recording_path is not None:
         click.echo(f"recording: {session.recording_path}")
-    exit_if_calls_linger(0)
+    allow_fast_exit()

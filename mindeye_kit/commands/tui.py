@@ -30,6 +30,6 @@ def exit_past_abandoned_threads(app) -> None:
     saved, leave at once (the session's own helper decides whether any call lingers)."""
     live = getattr(app, "live_screen", None)
     if live is None or live.worker_finished:
-        from ..session.demo import exit_if_calls_linger
+        from ..session.demo import allow_fast_exit
 
-        exit_if_calls_linger(0)
+        allow_fast_exit()

@@ -53,8 +53,20 @@ def run_headless(session, echo=click.echo, also=None) -> Outcome:
     return result.get("outcome") or session.outcome
 
 
-def exit_if_calls_linger(code: int = 0) -> None:
-    """End the process now when a plugin call that hit its timeout is still running.
+_LEAVE_AT_ONCE = False
+
+
+def allow_fast_exit() -> None:
+    """Say that this command has ended its session and saved everything: if a plugin call
+    that hit its timeout is still running, the process may leave at once (`cli.main` does it,
+    see fast_exit_if_calls_linger). Only the console script acts on it, never a command run
+    inside another process (a test's CliRunner)."""
+    global _LEAVE_AT_ONCE
+    _LEAVE_AT_ONCE = True
+
+
+def fast_exit_if_calls_linger(code: int = 0) -> None:
+    """End the process now when a command allowed it and a timed-out plugin call still runs.
 
     A timed-out call (an LLM stuck in torch, say) cannot be killed from Python; left alive at
     interpreter shutdown, native code aborts the process ("terminate called without an
@@ -62,6 +74,8 @@ def exit_if_calls_linger(code: int = 0) -> None:
     is written and flushed by now, so leave at once with the real exit status."""
     import os
 
+    if not _LEAVE_AT_ONCE:
+        return
     lingering = [t for t in threading.enumerate()
                  if t.is_alive() and t.daemon and t.name.startswith("mindeye-")]
     if lingering:
@@ -147,5 +161,5 @@ def run_demo(loaded_config, headless: bool, seed: int, *, out_dir: Path | None =
     if session.recording_path is not None:
         click.echo(f"recording: {session.recording_path}  "
                    f"(replay it with `mindeye replay {session.recording_path}`)")
-    exit_if_calls_linger(0)
+    allow_fast_exit()
     return outcome

@@ -60,9 +60,23 @@ def recording_dir(tmp_path):
 
 @pytest.mark.parametrize("answers", ["auto", "keys"])
 def test_replay_runs_the_pipeline_and_never_touches_the_recording(
-        mindeye_plugin, tmp_path, recording_dir, answers):
+        mindeye_plugin, tmp_path, recording_dir, answers, monkeypatch):
     pytest.importorskip("mindeye_pybullet")  # the sim-oracle detector replays recorded boxes
     mindeye_plugin(SessionTestPlugins(), name="session-test")
+    # A call left running by an earlier test: a command run in this process must never end
+    # the process (only the console script may leave at once; an os._exit here once ended
+    # pytest with status 0 and no summary).
+    import os
+    import threading
+    import time
+
+    threading.Thread(target=time.sleep, args=(5,), name="mindeye-earlier-call",
+                     daemon=True).start()
+
+    def refuse_exit(code):
+        raise AssertionError(f"a command called os._exit({code}) inside the test process")
+
+    monkeypatch.setattr(os, "_exit", refuse_exit)
     cfg = config(tmp_path, intent={"name": "dwell"}, llm={"name": "scripted"},
                  robot={"name": "table"}, voice={"name": "silent"})
     before = digest(recording_dir)
@@ -160,13 +174,37 @@ def test_a_timed_out_call_still_running_does_not_spoil_the_exit_status():
 
     script = textwrap.dedent("""
         import threading, time
-        from mindeye_kit.session.demo import exit_if_calls_linger
+        from mindeye_kit.session.demo import allow_fast_exit, fast_exit_if_calls_linger
         threading.Thread(target=time.sleep, args=(60,), name="mindeye-planning",
                          daemon=True).start()
         print("saved", flush=True)
-        exit_if_calls_linger(0)
+        fast_exit_if_calls_linger(4)  # not allowed yet: nothing happens
+        allow_fast_exit()
+        fast_exit_if_calls_linger(0)
         raise SystemExit(5)  # not reached while the call lingers
     """)
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                           timeout=30)
     assert done.returncode == 0 and done.stdout.strip() == "saved"
+
+
+def test_the_console_script_leaves_at_once_when_a_command_allowed_it():
+    import subprocess
+    import sys
+    import textwrap
+
+    script = textwrap.dedent("""
+        import threading, time
+        from mindeye_kit import cli
+        from mindeye_kit.session.demo import allow_fast_exit
+        threading.Thread(target=time.sleep, args=(60,), name="mindeye-llm", daemon=True).start()
+        allow_fast_exit()  # as demo, replay, eval system and the TUI do once saved
+        try:
+            cli.main(["config", "show", "--no-such-option"])
+        finally:
+            print("interpreter shutdown would run", flush=True)
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 2, done.stderr  # the command's own status, kept
+    assert "interpreter shutdown would run" not in done.stdout
