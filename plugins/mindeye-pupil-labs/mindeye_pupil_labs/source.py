@@ -98,6 +98,7 @@ class PupilLabsSource:
         self.recording_id: str | None = None
         self.clock = ClockOffset()
         self._closed = threading.Event()
+        self._ended = False  # an "ended" status is on the queue
         self._queue: "queue.Queue[Any]" = queue.Queue()
         self._task: asyncio.Task | None = None
         self._buffer = TimeOrderBuffer(int(self.options.reorder_window_ms * 1e6))
@@ -140,6 +141,11 @@ class PupilLabsSource:
                 self._run(self._shutdown(), timeout=self.options.connect_timeout_s + 5)
             except Exception as exc:  # noqa: BLE001 - closing must not raise
                 log.warning("pupil-labs source did not shut down cleanly: %s", _why(exc))
+        if not self._ended:
+            # The stream task never got to say so (its shutdown hung): the stream still ends
+            # with a status, so the session records why and saves.
+            self._emit_status("ended", f"closed the link to {self.device_name}; the link did "
+                              "not shut down in time; " + self._buffer.dropped_text())
         self._queue.put(_END)
         self._stop_loop()
 
@@ -435,6 +441,7 @@ class PupilLabsSource:
             self._queue.put(event)
 
     def _emit_status(self, status: str, message: str) -> None:
+        self._ended = self._ended or status == "ended"
         if self.stats.get("dropped") != self._buffer.dropped:
             self.stats["dropped"] = dict(self._buffer.dropped)
         self._queue.put(SourceStatus(time.time_ns(), status, message))  # type: ignore[arg-type]

@@ -254,3 +254,21 @@ def test_glasses_unplugged_from_the_phone_pause_until_plugged_back(companion):
     statuses = [e for e in events if isinstance(e, SourceStatus)]
     assert [e.status for e in statuses] == ["connected", "paused", "resumed", "ended"]
     assert "the glasses were disconnected from the phone" in statuses[1].message
+
+
+# The hung coroutines are destroyed with their loop, as a real hang would leave them.
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_a_shutdown_that_hangs_still_ends_the_stream_with_a_status(companion):
+    import asyncio
+
+    source = open_source(companion)
+
+    async def hang():  # a phone that never answers while we close
+        await asyncio.sleep(60)
+
+    source._shutdown = hang
+    events = run_for(source, 0.5)
+    statuses = [e for _, e in events if isinstance(e, SourceStatus)]
+    assert statuses[0].status == "connected"
+    assert statuses[-1].status == "ended" and "did not shut down in time" in statuses[-1].message
+    assert [s.status for s in statuses].count("ended") == 1
