@@ -6,10 +6,10 @@ every `stride` grid samples, only candidate objects give windows (windows.py), a
 training set is sub-sampled to at most `max_train_windows` windows. The sub-sample favours the
 windows that matter most: those that end where some candidate is intent (the positives, and
 the negatives that compete with them at that moment) fill up to 2/3 of it, and easy negatives,
-sampled uniformly, the rest. On GAIPAT only 2% of windows are intent, so a uniform sub-sample of 6000 left about
-120 positives. Sampling changes the class prior; the checkpoint records the logit offset that
-restores the full training set's prior (King & Zeng's prior correction), so probabilities keep
-their meaning.
+sampled uniformly, the rest. On GAIPAT only 2% of windows are intent, so a uniform sub-sample
+of 6000 left about 120 positives. Sampling changes the class prior; the checkpoint records the
+logit offset that restores the full training set's prior (King & Zeng's prior correction), so
+probabilities keep their meaning.
 """
 
 from __future__ import annotations
@@ -146,7 +146,8 @@ def contest_groups(ws: WindowSet, size: int) -> tuple[np.ndarray, np.ndarray]:
     groups[row[keep], col[keep]] = member[keep]
     positive = np.zeros(groups.shape, bool)
     positive[row[keep], col[keep]] = labels[member[keep]]
-    return groups, positive
+    has = positive.any(axis=1)  # always, unless an end holds more than `size` windows
+    return groups[has], positive[has]
 
 
 def _rank_loss(net, x, groups, positive):
