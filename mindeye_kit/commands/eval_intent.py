@@ -43,8 +43,8 @@ def command(dataset, protocol, folds, models, seed, epochs, max_windows, stride,
 
     Example: mindeye eval intent data/synth --protocol loso --json --report out/loso
     """
-    from ..intent.data import window_spec
-    from ..intent.data import DatasetError, check_usable, load_recordings, tracks_for
+    from ..intent.data import (DatasetError, check_usable, load_recordings, tracks_for,
+                               window_spec)
     from ..intent.evaluation import evaluate
     from ..intent.training import TrainConfig
 

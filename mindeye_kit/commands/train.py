@@ -43,9 +43,8 @@ def command(dataset, model, out, seed, epochs, patience, max_windows, stride, ba
 
     Example: mindeye train data/synth --model mindeye-net --out mindeye-net.pt --seed 0
     """
-    from ..intent.data import window_spec
     from ..intent.checkpoint import save_checkpoint
-    from ..intent.data import check_usable, load_recordings, tracks_for
+    from ..intent.data import check_usable, load_recordings, tracks_for, window_spec
     from ..intent.training import TrainConfig, train
 
     if threads:

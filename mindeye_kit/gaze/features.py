@@ -55,7 +55,8 @@ def object_features(gx, gy, boxes, scene_size: tuple[int, int],
     cx = (x0 + x1) * 0.5
     cy = (y0 + y1) * 0.5
     d1 = np.maximum(np.hypot(x1 - cx, y1 - cy), MIN_HALF_DIAGONAL_PX)
-    d2 = np.maximum(np.hypot(gx - cx, gy - cy), d1 / RATIO_MAX)
+    distance = np.hypot(gx - cx, gy - cy)
+    d2 = np.maximum(distance, d1 / RATIO_MAX)
     ratio = d1 / d2
     out = np.empty(np.broadcast(gx, cx).shape + (feature_count(feature_set),), dtype=np.float64)
     out[..., 0] = gx / width
@@ -65,6 +66,5 @@ def object_features(gx, gy, boxes, scene_size: tuple[int, int],
         out[..., 3] = (gx - cx) / width
         out[..., 4] = (gy - cy) / height
         diagonal = np.hypot(width, height)
-        out[..., 5] = np.log(np.maximum(np.hypot(gx - cx, gy - cy) / diagonal,
-                                        OFFSET_DISTANCE_FLOOR))
+        out[..., 5] = np.log(np.maximum(distance / diagonal, OFFSET_DISTANCE_FLOOR))
     return out

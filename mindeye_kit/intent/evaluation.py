@@ -60,12 +60,26 @@ def target_top1_ceiling(tracks: list[RecordingTracks]) -> float:
     return len(set(ends)) / len(ends) if ends else float("nan")
 
 
+def visible_boxes(objects, t_ns: int) -> tuple[np.ndarray, np.ndarray]:
+    """Ids (ascending) and boxes of the objects present at t_ns: each one's last row at or
+    before it, when that row is not a "gone" (NaN) box."""
+    ids, boxes = [], []
+    for oid in np.unique(objects.object_id):
+        rows = np.flatnonzero((objects.object_id == oid) & (objects.t_ns <= t_ns))
+        if rows.size == 0:
+            continue
+        box = objects.box[rows[np.argmax(objects.t_ns[rows])]]
+        if np.isfinite(box).all():
+            ids.append(int(oid))
+            boxes.append(box)
+    return np.asarray(ids, np.int64), np.asarray(boxes, np.float64).reshape(-1, 4)
+
+
 def nearest_median_gaze_top1(recordings, last_s: float = 1.0) -> tuple[float, int]:
     """Reference: the visible object nearest to the median valid gaze of the last second."""
     hits = total = 0
     for rec in recordings:
-        g, ob = rec.gaze, rec.objects
-        ids = np.unique(ob.object_id)
+        g = rec.gaze
         for seg in rec.intents:
             total += 1
             lo = np.searchsorted(g.t_ns, seg.end_ns - int(last_s * 1e9), side="left")
@@ -74,18 +88,11 @@ def nearest_median_gaze_top1(recordings, last_s: float = 1.0) -> tuple[float, in
             if not ok.any():
                 continue
             mx, my = np.median(g.x[lo:hi][ok]), np.median(g.y[lo:hi][ok])
-            best, best_d = None, np.inf
-            for oid in ids:
-                rows = np.flatnonzero((ob.object_id == oid) & (ob.t_ns <= seg.end_ns))
-                if rows.size == 0:
-                    continue
-                box = ob.box[rows[np.argmax(ob.t_ns[rows])]]
-                if not np.isfinite(box).all():
-                    continue
-                d = np.hypot((box[0] + box[2]) / 2 - mx, (box[1] + box[3]) / 2 - my)
-                if d < best_d:
-                    best, best_d = int(oid), d
-            hits += int(best == seg.object_id)
+            ids, boxes = visible_boxes(rec.objects, seg.end_ns)
+            d = np.hypot((boxes[:, 0] + boxes[:, 2]) / 2 - mx,
+                         (boxes[:, 1] + boxes[:, 3]) / 2 - my)
+            if ids.size and np.isfinite(d).any():  # the first of equals, as ids ascend
+                hits += int(ids[int(np.nanargmin(d))] == seg.object_id)
     return (hits / total if total else float("nan")), total
 
 

@@ -21,22 +21,10 @@ import json
 
 import numpy as np
 
+from .evaluation import nearest_median_gaze_top1, visible_boxes
+
 BINS_S = ((0.0, 0.25), (0.25, 0.5), (0.5, 0.75), (0.75, 1.0), (1.0, 1.5), (1.5, 2.0), (2.0, 3.0))
 FAR_PX = 1000.0
-
-
-def visible_boxes(objects, t_ns: int) -> tuple[np.ndarray, np.ndarray]:
-    """Ids and boxes of the objects present at t_ns (last row at or before it)."""
-    ids, boxes = [], []
-    for oid in np.unique(objects.object_id):
-        rows = np.flatnonzero((objects.object_id == oid) & (objects.t_ns <= t_ns))
-        if rows.size == 0:
-            continue
-        box = objects.box[rows[np.argmax(objects.t_ns[rows])]]
-        if np.isfinite(box).all():
-            ids.append(int(oid))
-            boxes.append(box)
-    return np.asarray(ids, np.int64), np.asarray(boxes, np.float64).reshape(-1, 4)
 
 
 def segment_rows(rec):
@@ -86,8 +74,6 @@ def learned_ranker_loso(recordings) -> dict:
 
 
 def reference_report(recordings) -> dict:
-    from .evaluation import nearest_median_gaze_top1
-
     return {"segments": sum(len(r.intents) for r in recordings),
             "nearest_median_gaze": {f"last_{s:g}s": nearest_median_gaze_top1(recordings, s)[0]
                                     for s in (0.5, 1.0, 1.5, 2.0)},

@@ -68,12 +68,17 @@ def split_by_recording(n: int, fraction: float, rng: np.random.Generator):
 HARD_SHARE = 2 / 3
 
 
+def window_end_ids(ws: WindowSet) -> np.ndarray:
+    """(n,) one id per window end (recording, end time): the windows that compete there."""
+    _, end = np.unique(np.stack([ws.recording, ws.t_ns], axis=1), axis=0, return_inverse=True)
+    return end.ravel()
+
+
 def _subsample(ws: WindowSet, limit: int, rng: np.random.Generator) -> WindowSet:
     """At most `limit` windows: those at window ends with an intent candidate first."""
     if not limit or len(ws) <= limit:
         return ws
-    _, end = np.unique(np.stack([ws.recording, ws.t_ns], axis=1), axis=0, return_inverse=True)
-    end = end.ravel()
+    end = window_end_ids(ws)
     contested = np.isin(end, end[ws.labels.astype(bool)])
     hard, easy = np.flatnonzero(contested), np.flatnonzero(~contested)
     # Contested windows take at most HARD_SHARE of the budget, so that a dataset where intent
@@ -133,8 +138,7 @@ def contest_groups(ws: WindowSet, size: int) -> tuple[np.ndarray, np.ndarray]:
     """(G, size) window indices of each window end that has an intent candidate (-1 pads),
     and (G, size) which of them are intent (a multi-object intention has several)."""
     labels = ws.labels.astype(bool)
-    _, end = np.unique(np.stack([ws.recording, ws.t_ns], axis=1), axis=0, return_inverse=True)
-    end = end.ravel()
+    end = window_end_ids(ws)
     contested = np.unique(end[labels])
     member = np.flatnonzero(np.isin(end, contested))
     member = member[np.argsort(end[member], kind="stable")]
