@@ -394,7 +394,7 @@ class Session:
             self._emit(Answered(self._t_ns, intention, answer))
             answers.append(answer.value)
             if answer is Answer.REJECT:
-                text = intention.text.strip().lower()
+                text = _text_key(intention)
                 self._rejected[text] = self._rejected.get(text, 0) + 1
                 key = _object_set(intention)
                 self._rejected_sets[key] = self._rejected_sets.get(key, 0) + 1
@@ -752,6 +752,10 @@ class Session:
                                   f"recording not saved: {describe_exception(exc)}"))
 
 
+def _text_key(intention: Intention) -> str:
+    return intention.text.strip().lower()
+
+
 def _object_set(intention: Intention) -> frozenset:
     return frozenset(o.strip().lower() for o in intention.objects)
 
@@ -772,13 +776,13 @@ def next_candidates(pool: list[Intention], rejected: dict[str, int],
     """
     fresh, again, seen = [], [], set()
     for c in pool:
-        key = c.text.strip().lower()
+        key = _text_key(c)
         if key in seen:
             continue
         seen.add(key)
         (again if key in rejected else fresh).append(c)
     fresh.sort(key=lambda c: rejected_sets.get(_object_set(c), 0))
-    if pool and rejected.get(pool[0].text.strip().lower()) == 1 and k > 1:
+    if pool and rejected.get(_text_key(pool[0])) == 1 and k > 1:
         return fresh[: k - 1] + [pool[0]]
     return (fresh + again)[:k]
 
