@@ -76,7 +76,7 @@ class MindeyeApp(App):
                 return Session.from_config(loaded, seed=seed)
         keys = mouse = False
         gaze_bands = True
-        threshold, scene_size, bands = 0.5, (1088, 1080), Bands()
+        threshold, scene_size, bands, blink_hold_s = 0.5, (1088, 1080), Bands(), 0.25
         if config is not None:
             names = set(config.confirm.name.split("+"))
             if "first-of" in names:  # its default is gaze-zones + keys
@@ -91,8 +91,9 @@ class MindeyeApp(App):
             if mouse:
                 opts = config.plugin_options("mouse")
                 scene_size = (int(opts.get("scene_width", 1088)), int(opts.get("scene_height", 1080)))
+                blink_hold_s = float(opts.get("blink_hold_s", 0.25))
         self.live_screen = LiveScreen(factory, keys_confirmer=keys, gaze_bands=gaze_bands,
-                                      mouse_gaze=mouse,
+                                      mouse_gaze=mouse, blink_hold_s=blink_hold_s,
                                       threshold=threshold, scene_size=scene_size,
                                       autostart=self.autostart, bands=bands)
         return self.live_screen

@@ -178,12 +178,12 @@ def make_session(tmp_path, *, llm=True):
     return Session(components, settings, out_dir=tmp_path / "session", seed=0)
 
 
-def mouse_keys_config(tmp_path):
+def mouse_keys_config(tmp_path, mouse_extra=""):
     from mindeye_kit.config import load_config
 
     path = tmp_path / "mindeye.toml"
     path.write_text('[gaze]\nsource = "mouse"\n[confirm]\nname = "keys"\n'
-                    '[plugins.mouse]\nscene_width = 640\nscene_height = 480\n')
+                    '[plugins.mouse]\nscene_width = 640\nscene_height = 480\n' + mouse_extra)
     return load_config(path)
 
 
@@ -257,17 +257,23 @@ async def test_q_stops_a_running_session_before_exiting(tmp_path, pointer):
 
 
 async def test_b_held_blinks_the_mouse_gaze(tmp_path, pointer):
-    app = MindeyeApp(mouse_keys_config(tmp_path), mode="live", autostart=False)
+    # A configured hold of 1.5 s: long enough that a loaded CI machine samples inside it,
+    # and far from the 0.25 s default, so the test sees the option reach the key binding.
+    config = mouse_keys_config(tmp_path, "blink_hold_s = 1.5\n")
+    app = MindeyeApp(config, mode="live", autostart=False)
     async with app.run_test(size=(100, 30)) as pilot:
         scene = app.screen.query_one(SceneView)
         cx, cy = scene.scene_to_cell(450, 260)
         await pilot.hover(scene, offset=(cx, cy))
         source = MouseGazeSource(realtime=False, scene_width=640, scene_height=480)
         assert source.sample(0).valid
+        pressed = time.monotonic()
         await pilot.press("b")
         assert not source.sample(1).valid  # eye closed while the key is held
-        time.sleep(0.3)
-        assert source.sample(2).valid
+        while not source.sample(2).valid and time.monotonic() - pressed < 5:
+            time.sleep(0.05)
+        reopened = time.monotonic() - pressed
+        assert 1.4 < reopened < 5, reopened  # the eye reopens after the configured hold
         await pilot.hover(scene, offset=(0, 0))  # letterbox: off the image
         await pilot.pause(0.1)
         await pilot.hover(scene, offset=(scene.size.width - 1, 0))

@@ -60,7 +60,7 @@ class LiveScreen(Screen):
 
     def __init__(self, session_factory: Callable[[], Any] | None = None, *,
                  keys_confirmer: bool = False, gaze_bands: bool = True,
-                 mouse_gaze: bool = False,
+                 mouse_gaze: bool = False, blink_hold_s: float = 0.25,
                  threshold: float = 0.5, scene_size: tuple[int, int] = (1088, 1080),
                  autostart: bool = True, bands: Bands | None = None, name: str | None = None):
         super().__init__(name=name)
@@ -69,6 +69,7 @@ class LiveScreen(Screen):
         self.keys_confirmer = keys_confirmer
         self.gaze_bands = gaze_bands
         self.mouse_gaze = mouse_gaze
+        self.blink_hold_s = blink_hold_s
         self.threshold = threshold
         self.scene_size = scene_size
         self.autostart = autostart
@@ -302,7 +303,7 @@ class LiveScreen(Screen):
 
     def action_blink(self) -> None:
         if self._pointer is not None:
-            self._pointer.blink()
+            self._pointer.blink(self.blink_hold_s)
 
     def on_scene_view_pointer_moved(self, message: SceneView.PointerMoved) -> None:
         if self._pointer is None:
