@@ -7,6 +7,9 @@ The rules, shared exactly by the offline path (here) and the online scorer
 - **Grid.** t_k = t_0 + round(k * 1e9 / rate_hz) ns, t_0 the first gaze sample, up to the last.
   Gaze at t_k is the raw sample at t_k if there is one, else linear interpolation between the
   raw samples either side, valid only if both are valid and no more than `max_gap_s` apart.
+  Failing that, it is the latest valid raw sample since the previous grid time, if any: a
+  tracker that loses most samples (GAIPAT's table gaze: 1 to 14 valid a second) would
+  otherwise lose every isolated valid sample, since neither neighbour interpolates it.
   (Hand-written rather than `mindeye_kit.gaze.resample` because the online scorer must
   reproduce it sample by sample.)
 - **Blinks.** Invalid gaze holds the last valid grid gaze for up to `max_hold_s` (blinks last
@@ -29,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..types import Recording
-from .features import feature_count, object_features
+from .features import LOG_DISTANCE_COLUMN, RIVAL_MARGIN_COLUMN, feature_count, object_features
 
 NS = 1_000_000_000
 
@@ -90,6 +93,14 @@ def resample_to_grid(t_ns: np.ndarray, x: np.ndarray, y: np.ndarray, valid: np.n
     ok = np.where(exact, valid[j], valid[j] & valid[jn] & (gap <= max_gap))
     gx = np.where(exact, x[j], xi)
     gy = np.where(exact, y[j], yi)
+    # Else the latest valid raw sample in (t_{k-1}, t_k].
+    latest_valid = np.maximum.accumulate(np.where(valid, np.arange(t_ns.size), -1))[j]
+    lv = np.maximum(latest_valid, 0)
+    previous_grid = np.concatenate([[np.iinfo(np.int64).min], tg[:-1]])
+    fallback = ~ok & (latest_valid >= 0) & (t_ns[lv] > previous_grid)
+    gx = np.where(fallback, x[lv], gx)
+    gy = np.where(fallback, y[lv], gy)
+    ok |= fallback
     # Hold the last valid grid gaze through short losses (blinks).
     idx = np.arange(tg.size)
     last = np.maximum.accumulate(np.where(ok, idx, -1))
@@ -106,6 +117,23 @@ def features_at(hx, hy, has_gaze, boxes, scene_size, feature_set: str = "paper")
     f = object_features(hx, hy, boxes, scene_size, feature_set)
     f[~np.asarray(has_gaze, bool)] = 0.0
     return f.astype(np.float32)
+
+
+def add_rival_margin(features: np.ndarray, present: np.ndarray, feature_set: str) -> None:
+    """Fill the rival-margin column in place, over axis 0 (the objects of each sample).
+
+    `features` (M, ...) float32 rows from `features_at`, `present` (M, ...) whether each
+    object is there. The margin is this object's log distance minus the least log distance
+    of the objects present: 0 for the nearest, and 0 where there is no gaze (every row is
+    zeros then). Both paths call this on float32 values, so they agree exactly.
+    """
+    column = RIVAL_MARGIN_COLUMN.get(feature_set)
+    if column is None or features.shape[0] == 0:
+        return
+    log_distance = features[..., LOG_DISTANCE_COLUMN[feature_set]]
+    nearest = np.where(present, log_distance, np.float32(np.inf)).min(axis=0)
+    margin = log_distance - np.where(np.isfinite(nearest), nearest, np.float32(0))
+    features[..., column] = np.where(present, margin, np.float32(0))
 
 
 def boxes_on_grid(objects, object_id: int, tg: np.ndarray) -> np.ndarray:
@@ -162,6 +190,7 @@ def recording_tracks(rec: Recording, spec: WindowSpec) -> RecordingTracks:
             p = present[i]
             feats[i, p] = features_at(hx[p], hy[p], has[p], boxes[p], rec.scene_size,
                                       spec.features)
+    add_rival_margin(feats, present, spec.features)
     segments = []
     for seg in rec.intents:
         where = np.flatnonzero(ids == seg.object_id)

@@ -5,6 +5,7 @@ It follows the rules of `mindeye_kit.gaze.windows` step by step, so on the same 
 the same probabilities as the offline path (tests/intent/test_online.py proves it):
 - gaze goes onto the model's grid as samples arrive (exact hit or linear interpolation between
   the two raw samples either side, valid only if both are and the gap is short);
+  failing that, the latest valid raw sample since the previous grid time;
 - invalid gaze holds the last valid grid gaze for up to max_hold_s (blinks);
 - each object keeps a short history of its boxes (t, box) so a grid sample uses the box that was
   current at its own time, and a fixed-size window buffer that restarts when the object is gone;
@@ -23,8 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..gaze.windows import (NS, WindowSpec, features_at, grid_time, rank_candidates,
-                            window_mean_ratio)
+from ..gaze.windows import (NS, WindowSpec, add_rival_margin, features_at, grid_time,
+                            rank_candidates, window_mean_ratio)
 from ..types import GazeSample, TrackedObject
 
 DEFAULT_SCENE_SIZE = (1088, 1080)
@@ -65,6 +66,8 @@ class OnlineIntentScorer:
         self._t_next = 0
         self._prev: tuple[int, float, float, bool] | None = None
         self._last_ok: tuple[int, float, float] | None = None
+        self._last_valid_raw: tuple[int, float, float] | None = None
+        self._t_grid_prev: int | None = None
         self._max_gap = int(self.spec.max_gap_s * NS)
         self._max_hold = int(self.spec.max_hold_s * NS)
         self.probabilities: dict[int, float] = {}
@@ -112,15 +115,23 @@ class OnlineIntentScorer:
         while self._t_next <= t:
             tk = self._t_next
             if tk == t:
-                self._emit(tk, valid, x, y)
+                ok, gx, gy = valid, x, y
             else:
                 tp, xp, yp, vp = self._prev
                 w = float(tk - tp) / float(t - tp)
                 ok = vp and valid and (t - tp) <= self._max_gap
-                self._emit(tk, ok, xp + w * (x - xp), yp + w * (y - yp))
+                gx, gy = xp + w * (x - xp), yp + w * (y - yp)
+            raw = self._last_valid_raw  # the samples before this one are all <= tk here
+            if not ok and raw is not None and (self._t_grid_prev is None
+                                               or raw[0] > self._t_grid_prev):
+                ok, gx, gy = True, raw[1], raw[2]
+            self._emit(tk, ok, gx, gy)
+            self._t_grid_prev = tk
             self._k += 1
             self._t_next = grid_time(self._t0, self._k, self.spec.rate_hz)
         self._prev = (t, x, y, valid)
+        if valid and math.isfinite(x) and math.isfinite(y):
+            self._last_valid_raw = (t, x, y)
         return dict(self.probabilities)
 
     def _emit(self, tk: int, ok: bool, gx: float, gy: float) -> None:
@@ -144,6 +155,7 @@ class OnlineIntentScorer:
             rows = features_at(np.full(p, hx), np.full(p, hy), np.full(p, has),
                                np.asarray(boxes, np.float64), self.scene_size,
                                self.spec.features)
+            add_rival_margin(rows, np.ones(p, bool), self.spec.features)
             for state, row in zip(states, rows):
                 i = state.write
                 state.buffer[i] = row

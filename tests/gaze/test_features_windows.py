@@ -44,6 +44,22 @@ def test_a_long_gap_between_samples_is_not_interpolated():
     assert not has[4:10].any()
 
 
+def test_an_isolated_valid_sample_reaches_the_grid():
+    # 25 Hz raw gaze with every sample but two lost, as GAIPAT's table gaze often is: neither
+    # valid sample has a valid neighbour to interpolate with, yet both must reach the grid.
+    t = np.arange(0, 25) * 40 * MS
+    x = np.full(25, np.nan)
+    x[5], x[17] = 50.0, 170.0  # at 200 ms and 680 ms
+    tg, hx, _, has = resample_to_grid(t, x, x, np.ones(25, bool),
+                                      WindowSpec(rate_hz=10.0, max_hold_s=0.15))
+    assert list(tg[:8] // MS) == [0, 100, 200, 300, 400, 500, 600, 700]
+    assert has[2] and hx[2] == 50.0  # exactly on the grid: the sample itself
+    assert has[3] and hx[3] == 50.0  # held (100 ms <= max_hold_s)
+    assert not has[4] and not has[5]
+    assert has[7] and hx[7] == 170.0  # 680 ms: the latest valid sample in (600, 700] ms
+    assert not has[6]
+
+
 def test_run_lengths():
     np.testing.assert_array_equal(run_lengths(np.array([1, 1, 0, 1, 1, 1], bool)),
                                   [1, 2, 0, 1, 2, 3])

@@ -14,7 +14,7 @@ SCENE = (640, 480)
 
 def make_recording(seed: int = 0, seconds: float = 40.0, rate_hz: float = 60.0,
                    n_objects: int = 3, subject: str = "s0", moving: bool = False,
-                   drop_object_at_s: float | None = None) -> Recording:
+                   drop_object_at_s: float | None = None, valid_share: float = 1.0) -> Recording:
     rng = np.random.default_rng(seed)
     n = int(seconds * rate_hz)
     t = (np.arange(n) * (1e9 / rate_hz)).astype(np.int64) + 1_000_000_000
@@ -45,6 +45,10 @@ def make_recording(seed: int = 0, seconds: float = 40.0, rate_hz: float = 60.0,
     for b in rng.integers(0, n, size=int(seconds / 4)):  # blinks: ~150 ms of NaN
         x[b:b + int(0.15 * rate_hz)] = np.nan
         y[b:b + int(0.15 * rate_hz)] = np.nan
+    if valid_share < 1.0:  # a tracker that loses most samples: isolated valid ones remain
+        lost = rng.random(n) >= valid_share
+        x[lost] = np.nan
+        y[lost] = np.nan
     rows_t, rows_id, rows_box = [], [], []
     steps = np.arange(0, n, int(rate_hz)) if moving else np.array([0])
     for s in steps:

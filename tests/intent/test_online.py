@@ -36,11 +36,15 @@ def replay_online(rec, scorer, tracks):
     return out, sizes
 
 
-@pytest.mark.parametrize("model,features", [("mindeye-net", "paper"), ("dwell", "paper"),
-                                            ("mindeye-net", "paper+offset")])
-def test_online_equals_offline_with_objects_coming_and_going(recording_factory, model, features):
+@pytest.mark.parametrize("model,features,valid_share", [
+    ("mindeye-net", "paper", 1.0), ("dwell", "paper", 1.0), ("mindeye-net", "paper+offset", 1.0),
+    ("mindeye-net", "paper+offset+rivals", 1.0), ("mindeye-net", "relative", 1.0),
+    ("mindeye-net", "paper+offset+rivals", 0.2)])  # 0.2: most samples lost, as on GAIPAT
+def test_online_equals_offline_with_objects_coming_and_going(recording_factory, model, features,
+                                                             valid_share):
     spec = WindowSpec(features=features)
-    rec = recording_factory(7, seconds=25, moving=True, drop_object_at_s=9.0)
+    rec = recording_factory(7, seconds=25, moving=True, drop_object_at_s=9.0,
+                            valid_share=valid_share)
     tracks = recording_tracks(rec, spec)
     clf = classifier_from_checkpoint(train(model, [tracks], spec, TrainConfig(epochs=1),
                                            progress=False))
