@@ -4,7 +4,7 @@ both spell and document them once."""
 import click
 
 # gaze.features.FEATURE_SETS, without importing numpy (a test keeps the two equal)
-FEATURE_SETS = ["paper", "paper+offset", "paper+offset+rivals", "relative"]
+FEATURE_SETS = ["paper", "paper+offset"]
 
 
 def model_input_options(command):
@@ -15,9 +15,8 @@ def model_input_options(command):
                           "moment) with this weight; 0 is the paper's plain BCE."),
         click.option("--features", "feature_set", type=click.Choice(FEATURE_SETS),
                      default="paper", show_default=True,
-                     help="Per-object features: the paper's [gx, gy, ratio]; those plus the "
-                          "gaze's offset and log distance from the box centre; or only the "
-                          "offset, ratio and log distance (relative: no scene position)."),
+                     help="Per-object features: the paper's [gx, gy, ratio], or those plus the "
+                          "gaze's offset and log distance from the box centre."),
         click.option("--window", type=int, default=30, show_default=True,
                      help="Window length in samples at the model's 30 Hz."),
         click.option("--candidates", type=int, default=6, show_default=True,

@@ -8,15 +8,6 @@ Feature sets (a checkpoint records which one it was trained on):
   to the box's size, so on its own it cannot tell a far gaze on a large object from a near
   gaze on a small one; the offset gives the network the distance itself, and its log keeps
   near distances apart after z-scoring (measured on GAIPAT, docs/results.md).
-- "paper+offset+rivals": "paper+offset" plus the rival margin: this object's log distance
-  minus the smallest log distance of any object present at that sample (0 for the object
-  nearest the gaze). A per-object window cannot tell on its own whether another object is
-  nearer; the reference that picks the object nearest the median gaze can. It needs every
-  object at each sample, so `gaze.windows.add_rival_margin` fills it, in both paths.
-- "relative": [(gx - cx) / W, (gy - cy) / H, ratio, log distance]: only where the gaze is
-  relative to the object, not where on the scene either is. A per-object classifier that
-  sees absolute positions can learn where the training subjects' targets used to lie (a
-  table layout, a figure), which does not carry over to a new person or scene.
 
 For an object o with box centre c: d1 = |c - vertex| (half the box diagonal) and
 d2 = |c - g|; ratio = d1 / d2, so ratio > 1 means the gaze is inside the circle that circumscribes
@@ -33,9 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 RATIO_MAX = 10.0
-FEATURE_SETS = {"paper": 3, "paper+offset": 6, "paper+offset+rivals": 7, "relative": 4}
-LOG_DISTANCE_COLUMN = {"paper+offset": 5, "paper+offset+rivals": 5, "relative": 3}
-RIVAL_MARGIN_COLUMN = {"paper+offset+rivals": 6}
+FEATURE_SETS = {"paper": 3, "paper+offset": 6}
 OFFSET_DISTANCE_FLOOR = 1e-3  # of the scene diagonal: log-distance stays finite at the centre
 MIN_HALF_DIAGONAL_PX = 0.5
 
@@ -70,19 +59,12 @@ def object_features(gx, gy, boxes, scene_size: tuple[int, int],
     d2 = np.maximum(distance, d1 / RATIO_MAX)
     ratio = d1 / d2
     out = np.empty(np.broadcast(gx, cx).shape + (feature_count(feature_set),), dtype=np.float64)
-    out[..., 2] = ratio  # always column 2: the candidate rule and dwell read it there
-    diagonal = np.hypot(width, height)
-    if feature_set == "relative":
-        out[..., 0] = (gx - cx) / width
-        out[..., 1] = (gy - cy) / height
-        out[..., 3] = np.log(np.maximum(distance / diagonal, OFFSET_DISTANCE_FLOOR))
-        return out
     out[..., 0] = gx / width
     out[..., 1] = gy / height
-    if feature_set in ("paper+offset", "paper+offset+rivals"):
+    out[..., 2] = ratio
+    if feature_set == "paper+offset":
         out[..., 3] = (gx - cx) / width
         out[..., 4] = (gy - cy) / height
+        diagonal = np.hypot(width, height)
         out[..., 5] = np.log(np.maximum(distance / diagonal, OFFSET_DISTANCE_FLOOR))
-    if feature_set in RIVAL_MARGIN_COLUMN:
-        out[..., RIVAL_MARGIN_COLUMN[feature_set]] = 0.0  # needs every object: windows.py
     return out

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..types import Recording
-from .features import LOG_DISTANCE_COLUMN, RIVAL_MARGIN_COLUMN, feature_count, object_features
+from .features import feature_count, object_features
 
 NS = 1_000_000_000
 
@@ -119,23 +119,6 @@ def features_at(hx, hy, has_gaze, boxes, scene_size, feature_set: str = "paper")
     return f.astype(np.float32)
 
 
-def add_rival_margin(features: np.ndarray, present: np.ndarray, feature_set: str) -> None:
-    """Fill the rival-margin column in place, over axis 0 (the objects of each sample).
-
-    `features` (M, ...) float32 rows from `features_at`, `present` (M, ...) whether each
-    object is there. The margin is this object's log distance minus the least log distance
-    of the objects present: 0 for the nearest, and 0 where there is no gaze (every row is
-    zeros then). Both paths call this on float32 values, so they agree exactly.
-    """
-    column = RIVAL_MARGIN_COLUMN.get(feature_set)
-    if column is None or features.shape[0] == 0:
-        return
-    log_distance = features[..., LOG_DISTANCE_COLUMN[feature_set]]
-    nearest = np.where(present, log_distance, np.float32(np.inf)).min(axis=0)
-    margin = log_distance - np.where(np.isfinite(nearest), nearest, np.float32(0))
-    features[..., column] = np.where(present, margin, np.float32(0))
-
-
 def boxes_on_grid(objects, object_id: int, tg: np.ndarray) -> np.ndarray:
     """(N, 4) box of one object at each grid time; NaN where absent or gone."""
     rows = np.flatnonzero(objects.object_id == object_id)
@@ -190,7 +173,6 @@ def recording_tracks(rec: Recording, spec: WindowSpec) -> RecordingTracks:
             p = present[i]
             feats[i, p] = features_at(hx[p], hy[p], has[p], boxes[p], rec.scene_size,
                                       spec.features)
-    add_rival_margin(feats, present, spec.features)
     segments = []
     for seg in rec.intents:
         where = np.flatnonzero(ids == seg.object_id)

@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..gaze.windows import (NS, WindowSpec, add_rival_margin, features_at, grid_time,
-                            rank_candidates, window_mean_ratio)
+from ..gaze.windows import (NS, WindowSpec, features_at, grid_time, rank_candidates,
+                            window_mean_ratio)
 from ..types import GazeSample, TrackedObject
 
 DEFAULT_SCENE_SIZE = (1088, 1080)
@@ -155,7 +155,6 @@ class OnlineIntentScorer:
             rows = features_at(np.full(p, hx), np.full(p, hy), np.full(p, has),
                                np.asarray(boxes, np.float64), self.scene_size,
                                self.spec.features)
-            add_rival_margin(rows, np.ones(p, bool), self.spec.features)
             for state, row in zip(states, rows):
                 i = state.write
                 state.buffer[i] = row

@@ -9,6 +9,11 @@ segments of a dataset:
   median gaze, the share of samples for which it is the nearest object, and whether the bin
   has gaze at all. It sees every visible object, not only 6 candidates.
 
+- `before_the_end`: at several times before each segment end, how often the labelled object is
+  among the candidates of the window rule (windows.py), and how often it is the candidate
+  with the least summed log distance over the window. It shows when the gaze reaches the
+  target: a label that starts before the gaze gets there cannot be learnt from gaze.
+
 Neither is an intent classifier: they only answer the segment-end question, with the objects'
 boxes and the whole recent history in hand. They say what the gaze itself holds, so that a
 network's target_top1 can be read against it (docs/results.md, GAIPAT).
@@ -73,11 +78,39 @@ def learned_ranker_loso(recordings) -> dict:
     return {"mean": float(np.mean(values)), "std": float(np.std(values)), "per_subject": result}
 
 
+LAGS_S = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.5)
+
+
+def before_the_end(recordings, lags_s=LAGS_S) -> dict:
+    """{f"{lag}s": {"in_candidates": share, "nearest_candidate": share}} over all segments."""
+    from ..gaze.windows import WindowSpec, candidates_at, recording_tracks
+
+    spec = WindowSpec(features="paper+offset")  # column 5: log distance from the box centre
+    counts = {lag: [0, 0] for lag in lags_s}
+    segments = 0
+    for rec in recordings:
+        tracks = recording_tracks(rec, spec)
+        for oid, _start, end in tracks.segments:
+            segments += 1
+            k_end = int(np.searchsorted(tracks.t_ns, end, side="right")) - 1
+            for lag in lags_s:
+                idx, wins = candidates_at(tracks, k_end - int(round(lag * spec.rate_hz)), spec)
+                ids = tracks.object_ids[idx]
+                if oid in ids:
+                    counts[lag][0] += 1
+                    nearest = ids[int(np.argmin(wins[:, :, 5].sum(axis=1)))]
+                    counts[lag][1] += int(nearest == oid)
+    return {f"{lag:g}s": {"in_candidates": c[0] / max(segments, 1),
+                          "nearest_candidate": c[1] / max(segments, 1)}
+            for lag, c in counts.items()}
+
+
 def reference_report(recordings) -> dict:
     return {"segments": sum(len(r.intents) for r in recordings),
             "nearest_median_gaze": {f"last_{s:g}s": nearest_median_gaze_top1(recordings, s)[0]
                                     for s in (0.5, 1.0, 1.5, 2.0)},
-            "learned_ranker_loso": learned_ranker_loso(recordings)}
+            "learned_ranker_loso": learned_ranker_loso(recordings),
+            "before_the_end": before_the_end(recordings)}
 
 
 def main(argv=None) -> None:
@@ -103,6 +136,9 @@ def main(argv=None) -> None:
         print(f"nearest to the median gaze, {name}: {value:.3f}")
     ranker = report["learned_ranker_loso"]
     print(f"learned ranker, LOSO: {ranker['mean']:.3f} ± {ranker['std']:.3f}")
+    for lag, row in report["before_the_end"].items():
+        print(f"{lag} before the end: target among the candidates {row['in_candidates']:.3f}, "
+              f"the nearest candidate {row['nearest_candidate']:.3f}")
 
 
 if __name__ == "__main__":

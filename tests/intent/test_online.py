@@ -38,8 +38,7 @@ def replay_online(rec, scorer, tracks):
 
 @pytest.mark.parametrize("model,features,valid_share", [
     ("mindeye-net", "paper", 1.0), ("dwell", "paper", 1.0), ("mindeye-net", "paper+offset", 1.0),
-    ("mindeye-net", "paper+offset+rivals", 1.0), ("mindeye-net", "relative", 1.0),
-    ("mindeye-net", "paper+offset+rivals", 0.2)])  # 0.2: most samples lost, as on GAIPAT
+    ("mindeye-net", "paper+offset", 0.2)])  # 0.2: most samples lost, as on GAIPAT
 def test_online_equals_offline_with_objects_coming_and_going(recording_factory, model, features,
                                                              valid_share):
     spec = WindowSpec(features=features)
