@@ -8,11 +8,15 @@ FEATURE_SETS = ["paper", "paper+offset"]
 
 
 def model_input_options(command):
-    """Adds --rank-weight, --features, --window and --candidates (docs/intent.md)."""
+    """Adds --rank-weight, --rank-span, --features, --window and --candidates
+    (docs/intent.md)."""
     options = [
         click.option("--rank-weight", type=float, default=0.0, show_default=True,
                      help="Add a listwise loss (softmax over the candidates at each intent "
                           "moment) with this weight; 0 is the paper's plain BCE."),
+        click.option("--rank-span", type=click.FloatRange(min=0), default=None,
+                     help="Apply the listwise loss only within this many seconds of the end "
+                          "of each intent segment [default: the whole segment]."),
         click.option("--features", "feature_set", type=click.Choice(FEATURE_SETS),
                      default="paper", show_default=True,
                      help="Per-object features: the paper's [gx, gy, ratio], or those plus the "

@@ -35,7 +35,8 @@ from ._intent_options import model_input_options
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=str),
               default=None, help="Write report.md, results.json and PNG plots to this folder.")
 def command(dataset, protocol, folds, models, seed, epochs, max_windows, stride, balance,
-            rank_weight, feature_set, window, candidates, threads, as_json, report_dir) -> None:
+            rank_weight, rank_span, feature_set, window, candidates, threads, as_json,
+            report_dir) -> None:
     """Train on each fold and evaluate on the held-out part, for each model.
 
     Reports accuracy, balanced accuracy, F1 (intent class) and target_top1 as mean ± std over
@@ -61,7 +62,7 @@ def command(dataset, protocol, folds, models, seed, epochs, max_windows, stride,
     spec = window_spec(feature_set, window, candidates)
     tracks = tracks_for(recordings, spec, progress=progress)
     cfg = TrainConfig(epochs=epochs, max_train_windows=max_windows, stride=stride, seed=seed,
-                      balance=balance, rank_weight=rank_weight)
+                      balance=balance, rank_weight=rank_weight, rank_span_s=rank_span)
     result, curves = evaluate(tracks, protocol, names, spec=spec, folds=folds, seed=seed, cfg=cfg,
                               eval_stride=stride, recordings=recordings, progress=progress)
     if report_dir:

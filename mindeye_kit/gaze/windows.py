@@ -151,6 +151,7 @@ class RecordingTracks:
     features: np.ndarray  # (M, N, F) float32, F = spec.channels
     run: np.ndarray  # (M, N) consecutive samples with the box present
     labels: np.ndarray  # (M, N) bool
+    segment_end: np.ndarray  # (M, N) int64: end of the intent segment there, else 0
     segments: list = field(default_factory=list)  # (object_id, start_ns, end_ns)
 
     @property
@@ -166,6 +167,7 @@ def recording_tracks(rec: Recording, spec: WindowSpec) -> RecordingTracks:
     feats = np.zeros((m, n, spec.channels), np.float32)
     present = np.zeros((m, n), bool)
     labels = np.zeros((m, n), bool)
+    segment_end = np.zeros((m, n), np.int64)
     for i, oid in enumerate(ids):
         boxes = boxes_on_grid(rec.objects, int(oid), tg)
         present[i] = np.isfinite(boxes).all(axis=1)
@@ -182,8 +184,9 @@ def recording_tracks(rec: Recording, spec: WindowSpec) -> RecordingTracks:
         lo = np.searchsorted(tg, seg.start_ns, side="left")
         hi = np.searchsorted(tg, seg.end_ns, side="right")
         labels[where[0], lo:hi] = True
+        segment_end[where[0], lo:hi] = np.maximum(segment_end[where[0], lo:hi], seg.end_ns)
     return RecordingTracks(rec.recording_id, rec.subject, tg, ids, feats,
-                           run_lengths(present), labels, segments)
+                           run_lengths(present), labels, segment_end, segments)
 
 
 def window_mean_ratio(windows: np.ndarray) -> np.ndarray:
@@ -207,6 +210,8 @@ class WindowSet:
     t_ns: np.ndarray  # (n,) window end
     recording: np.ndarray  # (n,) index into recording_ids
     recording_ids: list[str] = field(default_factory=list)
+    # (n,) end of the intent segment an intent window lies in, else 0; None when not known
+    segment_end_ns: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.labels.size)
@@ -221,15 +226,18 @@ class WindowSet:
         if not sets:
             return cls(np.zeros((0, 1, 3), np.float32), np.zeros(0, np.uint8),
                        np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64), [])
+        ends = [s.segment_end_ns for s in sets]
         return cls(np.concatenate([s.windows for s in sets]),
                    np.concatenate([s.labels for s in sets]),
                    np.concatenate([s.object_id for s in sets]),
                    np.concatenate([s.t_ns for s in sets]),
-                   np.concatenate(parts), ids)
+                   np.concatenate(parts), ids,
+                   None if any(e is None for e in ends) else np.concatenate(ends))
 
     def subset(self, idx: np.ndarray) -> "WindowSet":
         return WindowSet(self.windows[idx], self.labels[idx], self.object_id[idx],
-                         self.t_ns[idx], self.recording[idx], self.recording_ids)
+                         self.t_ns[idx], self.recording[idx], self.recording_ids,
+                         None if self.segment_end_ns is None else self.segment_end_ns[idx])
 
 
 def candidates_at(tracks: RecordingTracks, k: int, spec: WindowSpec):
@@ -253,7 +261,7 @@ def sliding_windows(tracks: RecordingTracks, spec: WindowSpec, stride: int = 3,
     ends = np.arange(sw - 1, n, max(1, int(stride)))
     empty = WindowSet(np.zeros((0, sw, spec.channels), np.float32), np.zeros(0, np.uint8),
                       np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64),
-                      [tracks.recording_id])
+                      [tracks.recording_id], np.zeros(0, np.int64))
     if m == 0 or ends.size == 0:
         return empty
     valid = tracks.run[:, ends] >= sw  # (M, E)
@@ -274,7 +282,8 @@ def sliding_windows(tracks: RecordingTracks, spec: WindowSpec, stride: int = 3,
     oi, ei, wins = oi[sort], ei[sort], wins[sort]
     k = ends[ei]
     return WindowSet(wins, tracks.labels[oi, k].astype(np.uint8), tracks.object_ids[oi],
-                     tracks.t_ns[k], np.full(oi.size, rec_index, np.int64), [tracks.recording_id])
+                     tracks.t_ns[k], np.full(oi.size, rec_index, np.int64), [tracks.recording_id],
+                     tracks.segment_end[oi, k])
 
 
 @dataclass

@@ -9,6 +9,9 @@ segments of a dataset:
   median gaze, the share of samples for which it is the nearest object, and whether the bin
   has gaze at all. It sees every visible object, not only 6 candidates.
 
+- `boosted_ranker_loso`: the same features, with each one's distance from the best object of
+  the segment, through gradient-boosted trees (non-linear: it can fall back on earlier gaze
+  when the last bins have none);
 - `before_the_end`: at several times before each segment end, how often the labelled object is
   among the candidates of the window rule (windows.py), and how often it is the candidate
   with the least summed log distance over the window. It shows when the gaze reaches the
@@ -59,23 +62,44 @@ def segment_rows(rec):
     return out
 
 
-def learned_ranker_loso(recordings) -> dict:
-    from sklearn.linear_model import LogisticRegression
+def with_rivals(features: np.ndarray) -> np.ndarray:
+    """Each feature, and its distance from the segment's least and greatest value: what a
+    tree model needs to compare an object with its rivals."""
+    return np.concatenate([features, features - features.min(axis=0, keepdims=True),
+                           features.max(axis=0, keepdims=True) - features], axis=1)
 
+
+def _ranker_loso(recordings, make_model, transform=lambda f: f) -> dict:
     per_subject: dict[str, list] = {}
     for rec in recordings:
         per_subject.setdefault(rec.subject, []).extend(segment_rows(rec))
     result = {}
     for held_out in sorted(per_subject):
         train = [r for s, rows in per_subject.items() if s != held_out for r in rows]
-        x = np.concatenate([f for _, _, f in train])
+        x = np.concatenate([transform(f) for _, _, f in train])
         y = np.concatenate([ids == target for target, ids, _ in train])
-        model = LogisticRegression(max_iter=2000).fit(x, y)
+        model = make_model().fit(x, y)
         rows = per_subject[held_out]
-        hits = [ids[int(np.argmax(model.decision_function(f)))] == t for t, ids, f in rows]
+        hits = [ids[int(np.argmax(model.predict_proba(transform(f))[:, 1]))] == t
+                for t, ids, f in rows]
         result[held_out] = float(np.mean(hits)) if hits else float("nan")
     values = list(result.values())
     return {"mean": float(np.mean(values)), "std": float(np.std(values)), "per_subject": result}
+
+
+def learned_ranker_loso(recordings) -> dict:
+    from sklearn.linear_model import LogisticRegression
+
+    return _ranker_loso(recordings, lambda: LogisticRegression(max_iter=2000))
+
+
+def boosted_ranker_loso(recordings) -> dict:
+    """The same history features through gradient-boosted trees, which can weigh earlier gaze
+    when the last moments have none (a linear ranker cannot)."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+
+    return _ranker_loso(recordings, lambda: HistGradientBoostingClassifier(
+        max_iter=200, learning_rate=0.05, max_leaf_nodes=15, random_state=0), with_rivals)
 
 
 LAGS_S = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.5)
@@ -110,6 +134,7 @@ def reference_report(recordings) -> dict:
             "nearest_median_gaze": {f"last_{s:g}s": nearest_median_gaze_top1(recordings, s)[0]
                                     for s in (0.5, 1.0, 1.5, 2.0)},
             "learned_ranker_loso": learned_ranker_loso(recordings),
+            "boosted_ranker_loso": boosted_ranker_loso(recordings),
             "before_the_end": before_the_end(recordings)}
 
 
@@ -136,6 +161,8 @@ def main(argv=None) -> None:
         print(f"nearest to the median gaze, {name}: {value:.3f}")
     ranker = report["learned_ranker_loso"]
     print(f"learned ranker, LOSO: {ranker['mean']:.3f} ± {ranker['std']:.3f}")
+    boosted = report["boosted_ranker_loso"]
+    print(f"boosted ranker, LOSO: {boosted['mean']:.3f} ± {boosted['std']:.3f}")
     for lag, row in report["before_the_end"].items():
         print(f"{lag} before the end: target among the candidates {row['in_candidates']:.3f}, "
               f"the nearest candidate {row['nearest_candidate']:.3f}")

@@ -42,6 +42,11 @@ class TrainConfig:
     # cross-entropy over the candidates' logits, so the labelled object must score highest
     # among its rivals (what target_top1 measures). 0 is the paper's plain BCE.
     rank_weight: float = 0.0
+    # Where the listwise term applies: at window ends within this many seconds of the end of
+    # an intent segment; None: at every end inside one. A label may start before the gaze
+    # reaches its object (on GAIPAT about a second before), and those early ends teach the
+    # ranking noise; the end of the segment is the moment target_top1 asks about.
+    rank_span_s: float | None = None
 
 
 def default_model_config(model: str, spec: WindowSpec) -> dict[str, Any]:
@@ -134,12 +139,21 @@ def train(model: str, tracks: list[RecordingTracks], spec: WindowSpec,
                           full_rate)
 
 
-def contest_groups(ws: WindowSet, size: int) -> tuple[np.ndarray, np.ndarray]:
+def contest_groups(ws: WindowSet, size: int,
+                   span_s: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(G, size) window indices of each window end that has an intent candidate (-1 pads),
-    and (G, size) which of them are intent (a multi-object intention has several)."""
+    and (G, size) which of them are intent (a multi-object intention has several).
+
+    With `span_s`, only ends within `span_s` seconds of an intent segment's end are groups.
+    """
     labels = ws.labels.astype(bool)
     end = window_end_ids(ws)
-    contested = np.unique(end[labels])
+    near_end = labels
+    if span_s is not None:
+        if ws.segment_end_ns is None:
+            raise ValueError("a rank span needs the windows' segment ends (sliding_windows)")
+        near_end = labels & (ws.segment_end_ns - ws.t_ns <= int(span_s * 1e9))
+    contested = np.unique(end[near_end])
     member = np.flatnonzero(np.isin(end, contested))
     member = member[np.argsort(end[member], kind="stable")]
     row = np.searchsorted(contested, end[member])
@@ -196,9 +210,9 @@ def _train_network(model, config, spec, cfg, train_ws, val_ws, trained_on, progr
     n_batches = math.ceil(len(y) / cfg.batch_size)
     rank = cfg.rank_weight > 0
     if rank:
-        g_np, p_np = contest_groups(train_ws, spec.max_candidates)
+        g_np, p_np = contest_groups(train_ws, spec.max_candidates, cfg.rank_span_s)
         groups, positive = torch.from_numpy(g_np), torch.from_numpy(p_np)
-        gv_np, pv_np = contest_groups(val_ws, spec.max_candidates)
+        gv_np, pv_np = contest_groups(val_ws, spec.max_candidates, cfg.rank_span_s)
         groups_v, positive_v = torch.from_numpy(gv_np), torch.from_numpy(pv_np)
         rank = len(groups) > 0
         # Each step sees about as many rival windows as plain windows, at most.

@@ -96,6 +96,8 @@ def test_labels_come_from_intents_at_the_window_end():
     on_target = ws.object_id == 4
     inside = (ws.t_ns >= 2000 * MS) & (ws.t_ns <= 3000 * MS)
     np.testing.assert_array_equal(ws.labels.astype(bool), on_target & inside)
+    # each intent window knows where its segment ends (for --rank-span); others hold 0
+    np.testing.assert_array_equal(ws.segment_end_ns, np.where(on_target & inside, 3000 * MS, 0))
     assert ws.windows.shape[1:] == (15, 3)
     # ratio is the cap while the gaze is on the centre of object 4
     assert ws.windows[on_target][:, :, 2].min() == pytest.approx(10.0)

@@ -16,6 +16,7 @@ def test_references_find_the_object_dwelt_on(recording_factory):
     ranker = report["learned_ranker_loso"]
     assert set(ranker["per_subject"]) == {"s0", "s1", "s2"}
     assert ranker["mean"] > 0.9
+    assert report["boosted_ranker_loso"]["mean"] > 0.9
     # At the end the gaze is on the target; 1.5 s earlier most 1.6-2.6 s dwells had not begun.
     arrival = report["before_the_end"]
     assert arrival["0s"]["in_candidates"] > 0.95 and arrival["0s"]["nearest_candidate"] > 0.9

@@ -148,6 +148,12 @@ def test_contest_groups_hold_the_rivals_of_each_intent_moment():
     # Only the ends with an intent window are groups; t = 2 of recording 0 is not one.
     assert groups.tolist() == [[0, 1, -1], [6, 7, -1]]
     assert positive.tolist() == [[True, False, False], [True, True, False]]
+    # With a rank span of 1 ns, only ends that close to a segment's end stay groups: the
+    # intent window at t = 1 ends its segment there, those of recording 1 end theirs at 5.
+    ends = np.array([1, 0, 0, 0, 0, 0, 5, 5])
+    ws = WindowSet(ws.windows, y, ws.object_id, t, rec, ["a", "b"], ends)
+    groups, positive = contest_groups(ws, size=3, span_s=1e-9)
+    assert groups.tolist() == [[0, 1, -1]] and positive.tolist() == [[True, False, False]]
 
 
 def test_rank_weight_trains_a_model_that_still_finds_the_target(tracks):
