@@ -30,3 +30,10 @@ def model_input_options(command):
     for option in reversed(options):
         command = option(command)
     return command
+
+
+def check_rank_options(rank_weight: float, rank_span: float | None) -> None:
+    """A rank span without a rank term would be silently ignored: say so instead."""
+    if rank_span is not None and rank_weight <= 0:
+        raise click.UsageError(f"--rank-span {rank_span:g} needs --rank-weight > 0 (the span "
+                               "limits where the listwise loss applies); add e.g. --rank-weight 3")

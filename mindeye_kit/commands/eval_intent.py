@@ -6,7 +6,7 @@ import json
 
 import click
 
-from ._intent_options import model_input_options
+from ._intent_options import check_rank_options, model_input_options
 
 
 @click.command("intent")
@@ -49,6 +49,7 @@ def command(dataset, protocol, folds, models, seed, epochs, max_windows, stride,
     from ..intent.evaluation import evaluate
     from ..intent.training import TrainConfig
 
+    check_rank_options(rank_weight, rank_span)
     names = [m.strip() for m in models.split(",") if m.strip()]
     if not names:
         raise DatasetError("--models is empty; give e.g. mindeye-net,midas-net,dwell")

@@ -6,7 +6,7 @@ import json
 
 import click
 
-from ._intent_options import model_input_options
+from ._intent_options import check_rank_options, model_input_options
 
 MODEL_CHOICES = ["mindeye-net", "midas-net", "dwell"]
 
@@ -47,6 +47,7 @@ def command(dataset, model, out, seed, epochs, patience, max_windows, stride, ba
     from ..intent.data import check_usable, load_recordings, tracks_for, window_spec
     from ..intent.training import TrainConfig, train
 
+    check_rank_options(rank_weight, rank_span)
     if threads:
         import torch
 

@@ -101,3 +101,9 @@ def test_cli_feature_choices_are_the_feature_sets():
     from mindeye_kit.gaze.features import FEATURE_SETS
 
     assert cli_choices == list(FEATURE_SETS)
+
+
+def test_a_rank_span_without_a_rank_term_is_refused(run, dataset):
+    res = run(["eval", "intent", str(dataset), "--models", "dwell", "--rank-span", "0.5"])
+    assert res.returncode == 2
+    assert "--rank-span 0.5 needs --rank-weight > 0" in res.stderr and "Traceback" not in res.stderr
