@@ -95,6 +95,25 @@ def test_a_truncated_cache_is_detected_and_rebuilt(smollm2, tmp_path):
     assert files.cache_problem(root / good.name, identity) is None
 
 
+def test_the_same_gguf_in_two_environments_shares_one_cache(tmp_path):
+    # Two checkouts or venvs install the same GGUF at different paths: the cache must be the
+    # same folder and stay valid for both, or each would rebuild it in turn (and tests run in
+    # both at once saw "the GGUF file changed").
+    one, two = tmp_path / "venv-a" / files.GGUF_NAME, tmp_path / "venv-b" / files.GGUF_NAME
+    for path in (one, two):
+        path.parent.mkdir()
+        path.write_bytes(b"GGUF" + bytes(range(256)) * 64)
+    first, second = files.gguf_identity(one), files.gguf_identity(two)
+    assert first == second
+    root = tmp_path / "cache"
+    assert files.cache_dir_for(root, first) == files.cache_dir_for(root, second)
+    folder = files.cache_dir_for(root, first)
+    folder.mkdir(parents=True)
+    (folder / "model.safetensors").write_bytes(b"weights")
+    files.write_manifest(folder, first)
+    assert files.cache_problem(folder, second) is None
+
+
 def test_a_changed_gguf_invalidates_the_cache(smollm2, tmp_path):
     folder = smollm2.cache_path
     identity = files.gguf_identity(files.find_gguf())
