@@ -21,12 +21,14 @@ def mdns_on_loopback():
     zeroconf alone, not with the code under test: announce a service, then query it."""
     import asyncio
     import socket
+    import uuid
 
     from zeroconf import ServiceInfo
     from zeroconf.asyncio import AsyncServiceInfo, AsyncZeroconf
 
     async def check() -> bool:
-        name = "mindeye mdns check._http._tcp.local."
+        # unique per run: two test runs on one machine at once must not collide on the name
+        name = f"mindeye mdns check {uuid.uuid4().hex[:8]}._http._tcp.local."
         announcer = AsyncZeroconf(interfaces=["127.0.0.1"])
         asker = AsyncZeroconf(interfaces=["127.0.0.1"])
         info = ServiceInfo("_http._tcp.local.", name, port=9,
