@@ -127,10 +127,15 @@ def test_an_unreachable_address_is_a_clear_error():
 
 def test_discovery_that_finds_nothing_names_the_network_and_what_to_check():
     t = time.monotonic()
-    with pytest.raises(PupilLabsError) as error:
-        PupilLabsSource(discovery_timeout_s=0.5)
+    try:
+        found = PupilLabsSource(discovery_timeout_s=0.5)
+    except PupilLabsError as exc:
+        message = str(exc)
+    else:  # a lab's real phone, or another test run's fake one, answers on this network
+        where = f"{found.device_name} at {found.address}:{found.port}"
+        found.close()
+        pytest.skip(f"a Companion app answers mDNS here ({where}); this test needs none")
     assert time.monotonic() - t < 5
-    message = str(error.value)
     assert "no Pupil Labs Companion app found by mDNS within 0.5 s on" in message
     assert "network" in message and "multicast" in message and "address" in message
     assert "\n" not in message
