@@ -7,8 +7,7 @@ segments of a dataset:
 - `learned_ranker_loso`: a logistic regression over richer gaze history, trained leave one
   subject out: per object and per time bin of the last 3 s, the log distance from the bin's
   median gaze, the share of samples for which it is the nearest object, and whether the bin
-  has gaze at all. It sees every visible object, not only 6 candidates.
-
+  has gaze at all. It sees every visible object, not only 6 candidates;
 - `boosted_ranker_loso`: the same features, with each one's distance from the best object of
   the segment, through gradient-boosted trees (non-linear: it can fall back on earlier gaze
   when the last bins have none);
@@ -17,8 +16,8 @@ segments of a dataset:
   with the least summed log distance over the window. It shows when the gaze reaches the
   target: a label that starts before the gaze gets there cannot be learnt from gaze.
 
-Neither is an intent classifier: they only answer the segment-end question, with the objects'
-boxes and the whole recent history in hand. They say what the gaze itself holds, so that a
+None of them is an intent classifier: they only answer the segment-end question, with the
+objects' boxes and the whole recent history in hand. They say what the gaze itself holds, so that a
 network's target_top1 can be read against it (docs/results.md, GAIPAT).
 """
 
