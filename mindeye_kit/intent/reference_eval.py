@@ -68,36 +68,43 @@ def with_rivals(features: np.ndarray) -> np.ndarray:
                            features.max(axis=0, keepdims=True) - features], axis=1)
 
 
-def _ranker_loso(recordings, make_model, transform=lambda f: f) -> dict:
+def rows_by_subject(recordings) -> dict[str, list]:
+    """segment_rows of every recording, per subject: computed once for both rankers."""
     per_subject: dict[str, list] = {}
     for rec in recordings:
         per_subject.setdefault(rec.subject, []).extend(segment_rows(rec))
+    return per_subject
+
+
+def _ranker_loso(per_subject: dict[str, list], make_model, transform=None) -> dict:
+    if transform is not None:  # once per segment, not once per fold
+        per_subject = {s: [(t, ids, transform(f)) for t, ids, f in rows]
+                       for s, rows in per_subject.items()}
     result = {}
     for held_out in sorted(per_subject):
         train = [r for s, rows in per_subject.items() if s != held_out for r in rows]
-        x = np.concatenate([transform(f) for _, _, f in train])
+        x = np.concatenate([f for _, _, f in train])
         y = np.concatenate([ids == target for target, ids, _ in train])
         model = make_model().fit(x, y)
         rows = per_subject[held_out]
-        hits = [ids[int(np.argmax(model.predict_proba(transform(f))[:, 1]))] == t
-                for t, ids, f in rows]
+        hits = [ids[int(np.argmax(model.predict_proba(f)[:, 1]))] == t for t, ids, f in rows]
         result[held_out] = float(np.mean(hits)) if hits else float("nan")
     values = list(result.values())
     return {"mean": float(np.mean(values)), "std": float(np.std(values)), "per_subject": result}
 
 
-def learned_ranker_loso(recordings) -> dict:
+def learned_ranker_loso(per_subject: dict[str, list]) -> dict:
     from sklearn.linear_model import LogisticRegression
 
-    return _ranker_loso(recordings, lambda: LogisticRegression(max_iter=2000))
+    return _ranker_loso(per_subject, lambda: LogisticRegression(max_iter=2000))
 
 
-def boosted_ranker_loso(recordings) -> dict:
+def boosted_ranker_loso(per_subject: dict[str, list]) -> dict:
     """The same history features through gradient-boosted trees, which can weigh earlier gaze
     when the last moments have none (a linear ranker cannot)."""
     from sklearn.ensemble import HistGradientBoostingClassifier
 
-    return _ranker_loso(recordings, lambda: HistGradientBoostingClassifier(
+    return _ranker_loso(per_subject, lambda: HistGradientBoostingClassifier(
         max_iter=200, learning_rate=0.05, max_leaf_nodes=15, random_state=0), with_rivals)
 
 
@@ -129,11 +136,12 @@ def before_the_end(recordings, lags_s=LAGS_S) -> dict:
 
 
 def reference_report(recordings) -> dict:
+    per_subject = rows_by_subject(recordings)
     return {"segments": sum(len(r.intents) for r in recordings),
             "nearest_median_gaze": {f"last_{s:g}s": nearest_median_gaze_top1(recordings, s)[0]
                                     for s in (0.5, 1.0, 1.5, 2.0)},
-            "learned_ranker_loso": learned_ranker_loso(recordings),
-            "boosted_ranker_loso": boosted_ranker_loso(recordings),
+            "learned_ranker_loso": learned_ranker_loso(per_subject),
+            "boosted_ranker_loso": boosted_ranker_loso(per_subject),
             "before_the_end": before_the_end(recordings)}
 
 
