@@ -76,7 +76,8 @@ class MindeyeApp(App):
                 return Session.from_config(loaded, seed=seed)
         keys = mouse = False
         gaze_bands = True
-        threshold, scene_size, bands, blink_hold_s = 0.5, (1088, 1080), Bands(), 0.25
+        threshold, bands = 0.5, Bands()
+        mouse_options: dict[str, Any] = {}  # else LiveScreen's defaults
         if config is not None:
             names = set(config.confirm.name.split("+"))
             if "first-of" in names:  # its default is gaze-zones + keys
@@ -89,13 +90,15 @@ class MindeyeApp(App):
             top, bottom = zones.get("top_fraction", 1 / 3), zones.get("bottom_fraction", 1 / 3)
             bands = Bands(agree=(1 - bottom, 1.0), reject=(0.0, top))
             if mouse:
-                opts = config.plugin_options("mouse")
-                scene_size = (int(opts.get("scene_width", 1088)), int(opts.get("scene_height", 1080)))
-                blink_hold_s = float(opts.get("blink_hold_s", 0.25))
+                from ..sources.mouse import MouseGazeSource  # the source's defaults, not copies
+
+                opts = {**MouseGazeSource.Options().model_dump(), **config.plugin_options("mouse")}
+                mouse_options = {
+                    "scene_size": (int(opts["scene_width"]), int(opts["scene_height"])),
+                    "blink_hold_s": float(opts["blink_hold_s"])}
         self.live_screen = LiveScreen(factory, keys_confirmer=keys, gaze_bands=gaze_bands,
-                                      mouse_gaze=mouse, blink_hold_s=blink_hold_s,
-                                      threshold=threshold, scene_size=scene_size,
-                                      autostart=self.autostart, bands=bands)
+                                      mouse_gaze=mouse, threshold=threshold,
+                                      autostart=self.autostart, bands=bands, **mouse_options)
         return self.live_screen
 
     def _make_annotate(self):
