@@ -25,6 +25,7 @@ import numpy as np
 
 RATIO_MAX = 10.0
 FEATURE_SETS = {"paper": 3, "paper+offset": 6}
+LOG_DISTANCE_COLUMN = 5  # of "paper+offset": log(distance / diagonal)
 OFFSET_DISTANCE_FLOOR = 1e-3  # of the scene diagonal: log-distance stays finite at the centre
 MIN_HALF_DIAGONAL_PX = 0.5
 
@@ -66,5 +67,6 @@ def object_features(gx, gy, boxes, scene_size: tuple[int, int],
         out[..., 3] = (gx - cx) / width
         out[..., 4] = (gy - cy) / height
         diagonal = np.hypot(width, height)
-        out[..., 5] = np.log(np.maximum(distance / diagonal, OFFSET_DISTANCE_FLOOR))
+        out[..., LOG_DISTANCE_COLUMN] = np.log(np.maximum(distance / diagonal,
+                                                          OFFSET_DISTANCE_FLOOR))
     return out

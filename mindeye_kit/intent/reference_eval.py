@@ -113,9 +113,10 @@ LAGS_S = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.5)
 
 def before_the_end(recordings, lags_s=LAGS_S) -> dict:
     """{f"{lag}s": {"in_candidates": share, "nearest_candidate": share}} over all segments."""
+    from ..gaze.features import LOG_DISTANCE_COLUMN
     from ..gaze.windows import WindowSpec, candidates_at, recording_tracks
 
-    spec = WindowSpec(features="paper+offset")  # column 5: log distance from the box centre
+    spec = WindowSpec(features="paper+offset")  # it has the log distance from the box centre
     counts = {lag: [0, 0] for lag in lags_s}
     segments = 0
     for rec in recordings:
@@ -128,7 +129,7 @@ def before_the_end(recordings, lags_s=LAGS_S) -> dict:
                 ids = tracks.object_ids[idx]
                 if oid in ids:
                     counts[lag][0] += 1
-                    nearest = ids[int(np.argmin(wins[:, :, 5].sum(axis=1)))]
+                    nearest = ids[int(np.argmin(wins[:, :, LOG_DISTANCE_COLUMN].sum(axis=1)))]
                     counts[lag][1] += int(nearest == oid)
     return {f"{lag:g}s": {"in_candidates": c[0] / max(segments, 1),
                           "nearest_candidate": c[1] / max(segments, 1)}
