@@ -35,7 +35,15 @@ from ..intent.checkpoint import classifier_from_checkpoint
 from ..gaze.windows import WindowSpec
 from .replay_eval import count, detections, offline_windows, totals
 
-SHIFTS = tuple(round(float(v), 2) for v in np.arange(-3.0, 6.01, 1.0))
+SHIFT_STEP = 1.0  # sessions 5 and 6; --shift-step makes the grid finer
+
+
+def shift_grid(step: float = SHIFT_STEP) -> tuple[float, ...]:
+    """The logit shifts a fold may choose from: -3 ... 6 in `step`s."""
+    return tuple(round(float(v), 4) for v in np.arange(-3.0, 6.0 + step / 100, step))
+
+
+SHIFTS = shift_grid()
 THRESHOLD, HOLD_S = 0.5, 0.25
 
 
@@ -52,6 +60,10 @@ class Recipe:
     epochs: int = 6
     seed: int = 0
     label_span_s: float | None = None
+    window: int = 30  # samples at 30 Hz; the checkpoint's spec records it
+
+    def spec(self) -> WindowSpec:
+        return WindowSpec(window=self.window, features=self.features)
 
     def config(self) -> TrainConfig:
         return TrainConfig(epochs=self.epochs, max_train_windows=self.max_windows,
@@ -91,11 +103,11 @@ def choose_shift(passes, clf, budget: float, shifts=SHIFTS) -> tuple[float, list
 
 
 def run(dataset: str, extra: list[str], recipe: Recipe, *, subjects=None,
-        progress: bool = True) -> dict:
+        progress: bool = True, fixed: bool = True, shifts=SHIFTS) -> dict:
     start = time.time()
     real = load_recordings(dataset, progress=progress)
     extra_recs = [r for d in extra for r in load_recordings(d, progress=progress)]
-    spec = WindowSpec(features=recipe.features)
+    spec = recipe.spec()
     real_tracks = tracks_for(real, spec, progress=progress)
     extra_tracks = tracks_for(extra_recs, spec, progress=progress)
     near_spec = NearestClassifier().spec
@@ -116,13 +128,13 @@ def run(dataset: str, extra: list[str], recipe: Recipe, *, subjects=None,
         clf = classifier_from_checkpoint(ckpt)
         budget = rates([near_passes[i].stream(nearest) for i in train_ids])
         delta, curve = choose_shift([passes[i] for i in train_ids], clf,
-                                    budget["false_triggers_per_min"])
+                                    budget["false_triggers_per_min"], shifts)
         test = [passes[i].stream(clf, shifted(delta)) for i in test_ids]
         near = [near_passes[i].stream(nearest) for i in test_ids]
         held_streams += test
         held_near += near
         test_curve = []
-        for d in SHIFTS:
+        for d in shifts:
             r = rates([passes[i].stream(clf, shifted(d)) for i in test_ids])
             test_curve.append((d, r["hit_rate"], r["false_triggers_per_min"]))
         row = {"subject": subject, "shift": delta, "test_curve": test_curve,
@@ -139,22 +151,26 @@ def run(dataset: str, extra: list[str], recipe: Recipe, *, subjects=None,
             # The whole fold, at once: a run stopped before its end keeps what it found.
             print("fold " + json.dumps({k: v for k, v in row.items()}), file=sys.stderr,
                   flush=True)
-    return {"recipe": recipe.__dict__, "dataset": dataset, "extra": extra,
+    return {"recipe": recipe.__dict__, "shifts": list(shifts), "dataset": dataset,
+            "extra": extra,
             "model": rates(held_streams), "nearest": rates(held_near), "folds": folds,
-            "fixed": fixed_models(real, held_subjects), "wall_s": round(time.time() - start, 1)}
+            "fixed": fixed_models(real, held_subjects) if fixed else None, "wall_s": round(time.time() - start, 1)}
 
 
-def fixed_models(real, subjects) -> dict:
+def fixed_models(real, subjects, *, nearest: bool = False) -> dict:
     """The models that need no training on these subjects, replayed on the same recordings:
     the shipped mindeye-net and midas-net checkpoints (trained on the development
     participants, so for them these are training-set figures) and the dwell rule at its
-    default 0.5 s. The nearest rule is in each fold."""
+    default 0.5 s. The nearest rule is in each fold; `nearest` adds it here too (the
+    four-model table of `--fixed-only`)."""
     from ..intent.checkpoint import load_classifier, shipped_checkpoint
     from ..intent.dwell import DwellClassifier
 
     models = {"mindeye-net (shipped)": load_classifier(shipped_checkpoint("mindeye-net")),
               "midas-net (shipped)": load_classifier(shipped_checkpoint("midas-net")),
               "dwell (0.5 s)": DwellClassifier()}
+    if nearest:
+        models["nearest"] = NearestClassifier()
     keep = [r for r in real if r.subject in subjects]
     out = {}
     by_spec: dict = {}
@@ -171,7 +187,7 @@ def fixed_models(real, subjects) -> dict:
 
 
 def fit_default(dataset: str, extra: list[str], recipe: Recipe, out: str, *,
-                progress: bool = True) -> dict:
+                progress: bool = True, shifts=SHIFTS) -> dict:
     """Train on every subject (plus `extra`), choose the shift on all of them as each fold
     does on its training subjects, and save the checkpoint with that shift in its logit
     offset; `trained_on` records the data, the subjects and the operating point."""
@@ -179,7 +195,7 @@ def fit_default(dataset: str, extra: list[str], recipe: Recipe, out: str, *,
 
     real = load_recordings(dataset, progress=progress)
     extra_recs = [r for d in extra for r in load_recordings(d, progress=progress)]
-    spec = WindowSpec(features=recipe.features)
+    spec = recipe.spec()
     tracks = tracks_for(extra_recs, spec, progress=progress) + tracks_for(real, spec,
                                                                            progress=progress)
     ckpt = train(recipe.model, tracks, spec, recipe.config(), progress=progress)
@@ -187,7 +203,7 @@ def fit_default(dataset: str, extra: list[str], recipe: Recipe, out: str, *,
     passes = [offline_windows(r, spec) for r in real]
     nearest = NearestClassifier()
     budget = rates([p.stream(nearest) for p in passes])["false_triggers_per_min"]
-    delta, curve = choose_shift(passes, clf, budget)
+    delta, curve = choose_shift(passes, clf, budget, shifts)
     ckpt.normalisation["logit_offset"] = float(ckpt.normalisation.get("logit_offset", 0.0)
                                                + delta)
     ckpt.trained_on.update({
@@ -196,6 +212,7 @@ def fit_default(dataset: str, extra: list[str], recipe: Recipe, out: str, *,
         "recipe": recipe.__dict__,
         "operating_point": {"shift": delta, "nearest_false_per_min": budget,
                             "threshold": THRESHOLD, "hold_s": HOLD_S, "curve": curve,
+                            "shifts": list(shifts),
                             "rule": "most hits with false/min <= nearest's, on the "
                                     "training subjects (session/replay_loso.py)"}})
     save_checkpoint(ckpt, out)
@@ -218,19 +235,41 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--label-span", type=float, default=None,
                     help="train on intent windows within this many s of their segment's end")
+    ap.add_argument("--window", type=int, default=30,
+                    help="window length in samples at 30 Hz (the checkpoint records it)")
+    ap.add_argument("--shift-step", type=float, default=SHIFT_STEP,
+                    help="step of the logit shifts -3 ... 6 a fold chooses from")
     ap.add_argument("--subjects", default="", help="comma-separated: hold out only these")
+    ap.add_argument("--no-fixed", action="store_true",
+                    help="skip the shipped models' replay after the folds")
+    ap.add_argument("--fixed-only", action="store_true",
+                    help="no training: replay the shipped networks, dwell and nearest on "
+                         "the subjects' recordings (the four-model table)")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--ship", metavar="CKPT",
                     help="instead of the LOSO: train on every subject, choose the operating "
                          "point on them, and save the checkpoint here")
     a = ap.parse_args(argv)
+    if a.window < 2:
+        ap.error(f"--window must be at least 2 samples, got {a.window}")
+    if not 0 < a.shift_step <= 9:
+        ap.error(f"--shift-step must be in (0, 9], got {a.shift_step:g}")
+    shifts = shift_grid(a.shift_step)
     recipe = Recipe(a.model, a.features, a.rank_weight, a.rank_span or None, a.balance,
-                    a.max_windows, a.epochs, a.seed, a.label_span)
-    if a.ship:
-        print(json.dumps(fit_default(a.dataset, a.extra, recipe, a.ship), indent=1))
+                    a.max_windows, a.epochs, a.seed, a.label_span, a.window)
+    subjects = [s for s in a.subjects.split(",") if s] or None
+    if a.fixed_only:
+        real = load_recordings(a.dataset)
+        keep = subjects or sorted({r.subject for r in real})
+        print(json.dumps({"dataset": a.dataset, "subjects": keep,
+                          "fixed": fixed_models(real, keep, nearest=True)}, indent=1))
         return 0
-    result = run(a.dataset, a.extra, recipe,
-                 subjects=[s for s in a.subjects.split(",") if s] or None)
+    if a.ship:
+        print(json.dumps(fit_default(a.dataset, a.extra, recipe, a.ship, shifts=shifts),
+                         indent=1))
+        return 0
+    result = run(a.dataset, a.extra, recipe, subjects=subjects, fixed=not a.no_fixed,
+                 shifts=shifts)
     if a.json:
         print(json.dumps(result, indent=1))
     else:

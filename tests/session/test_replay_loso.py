@@ -6,7 +6,8 @@ import pytest
 
 from mindeye_kit.intent.nearest import NearestClassifier
 from mindeye_kit.session.replay_eval import online_windows
-from mindeye_kit.session.replay_loso import choose_shift, rates, shifted
+from mindeye_kit.session.replay_loso import (SHIFTS, Recipe, choose_shift, main, rates, shift_grid,
+                                             shifted)
 from mindeye_kit.gaze.windows import grid_time
 from mindeye_kit.types import GazeTable, IntentSegment, ObjectTable, Recording
 
@@ -61,18 +62,45 @@ def test_the_chosen_shift_is_the_most_hits_within_the_budget():
     assert choose_shift(passes, near, budget=-1.0, shifts=shifts)[0] == -4.0
 
 
+def test_the_shift_grid_spans_minus_3_to_6_and_a_finer_step_keeps_the_coarse_points():
+    assert SHIFTS == (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+    fine = shift_grid(0.25)
+    assert len(fine) == 37 and fine[0] == -3.0 and fine[-1] == 6.0
+    assert set(SHIFTS) <= set(fine)
+
+
+def test_the_recipe_window_reaches_the_spec_and_a_window_under_2_is_refused(capsys):
+    """--window sets the candidate's window (the checkpoint's spec records it), and the
+    features stay the recipe's; a window of one sample is refused in one line."""
+    spec = Recipe(window=15).spec()
+    assert spec.window == 15 and spec.features == "paper+offset"
+    assert Recipe().spec().window == 30
+    with pytest.raises(SystemExit) as stop:
+        main(["/nowhere", "--window", "1"])
+    assert stop.value.code == 2
+    assert "--window must be at least 2 samples, got 1" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["/nowhere", "--shift-step", "0"])
+    assert "--shift-step must be in (0, 9], got 0" in capsys.readouterr().err
+
+
 @pytest.mark.slow  # loads the two shipped networks: several seconds
 def test_the_fixed_models_replay_beside_the_folds_the_dwell_rule_included():
-    """`fixed_models` (the shipped checkpoints and the dwell rule on the held-out subjects'
-    recordings): the dwell rule has no spec of its own and gets the online scorer's; a long
-    look at the cup is a hit for it, a glance at the kettle is not a detection."""
+    """`fixed_models` (the shipped checkpoints, the dwell rule and, for `--fixed-only`, the
+    nearest rule on the subjects' recordings): the dwell rule has no spec of its own and gets
+    the online scorer's; a long look at the cup is a hit for both rules, and the second of
+    gaze on the kettle before it is no detection for dwell."""
     from mindeye_kit.session.replay_loso import fixed_models
 
     end = grid_time(T0, 89, 30.0)
     rec = looking([1.0, 2.0], [B, A], intents=[IntentSegment(1, end - 1_500_000_000, end,
                                                              "use the cup")])
-    out = fixed_models([rec], ["s0"])
-    assert set(out) == {"mindeye-net (shipped)", "midas-net (shipped)", "dwell (0.5 s)"}
-    assert out["dwell (0.5 s)"]["hit_rate"] == 1.0
+    out = fixed_models([rec], ["s0"], nearest=True)
+    assert set(out) == {"mindeye-net (shipped)", "midas-net (shipped)", "dwell (0.5 s)",
+                        "nearest"}
+    assert out["dwell (0.5 s)"]["hit_rate"] == out["nearest"]["hit_rate"] == 1.0
     assert out["dwell (0.5 s)"]["counts"]["false"] == 0
+    # The median of the last second stays on the kettle for half a second after the gaze
+    # has left it: the rule that lags fires there too.
+    assert out["nearest"]["counts"]["false"] >= 1
     assert all(r["segments"] == 1 for r in out.values())
