@@ -6,12 +6,15 @@
     .venv/bin/python benchmarks/intentions/run.py --llm openai --json
     .venv/bin/python benchmarks/intentions/run.py --data benchmarks/intentions/unseen.jsonl
     .venv/bin/python benchmarks/intentions/run.py --no-llm-roles --shipped core.toml ...
+    .venv/bin/python benchmarks/intentions/run.py --score-cache /tmp/scores.json ...
 
 Files: sequences.jsonl and heldout.jsonl, whose labels the first knowledge base lists (but
 one, "stapler"); unseen.jsonl, whose labels it did not list when they were written (issue
 #17, committed before any knowledge for them). --shipped core.toml keeps only the first
 knowledge base's vocabulary (roles, templates and composition rules included), to measure
 generalisation to labels no file lists; --no-llm-roles leaves the LLM out of role guessing.
+--score-cache keeps the LLM's scores in a file, so that runs comparing rules over the same
+candidates score each only once (score_cache.py; their latencies then mean nothing).
 
 Methods: auto (what the session does), chat (the paper's prompt, parsed), fewshot (chat with
 two worked examples before the paper's prompt), score (affordance candidates ranked by the LLM),
@@ -102,6 +105,8 @@ def main(argv=None) -> int:
                         help="shipped knowledge files to use (default: all); e.g. core.toml")
     parser.add_argument("--no-llm-roles", action="store_true",
                         help="no LLM role guesses for labels knowledge and composition miss")
+    parser.add_argument("--score-cache", type=Path, metavar="FILE",
+                        help="keep the LLM's scores in FILE and reuse them (rule comparisons)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--details", type=Path, help="write per-item predictions (JSONL)")
     args = parser.parse_args(argv)
@@ -122,6 +127,10 @@ def main(argv=None) -> int:
 
         config = load_config()
         llm = get_host().create("llm", args.llm, config.config.plugin_options(args.llm))
+        if args.score_cache:
+            from score_cache import RememberedScores
+
+            llm = RememberedScores(llm, args.score_cache)
     per_family: dict[str, list[int | None]] = defaultdict(list)
     rows = []
     started = time.perf_counter()
@@ -134,6 +143,10 @@ def main(argv=None) -> int:
         rows.append({"id": item["id"], "objects": item["objects"], "predicted": predicted,
                      "rank": rank, "latency_s": round(time.perf_counter() - t0, 3)})
     ranks = [r["rank"] for r in rows]
+    if args.score_cache and llm is not None:
+        llm.save()
+        print(f"{args.score_cache}: {llm.computed} continuations scored in this run",
+              file=sys.stderr)
 
     def share(values, k):
         return round(sum(1 for r in values if r is not None and r <= k) / max(len(values), 1), 3)

@@ -6,7 +6,12 @@ some statements whatever the object (its bias), so each score is calibrated agai
 question about content-free labels ("N/A", "thing"), as the plan chooser calibrates against
 "do something" and as Zhao et al. (2021, "Calibrate before use") do for few-shot prompts.
 The roles whose calibrated score is best, within `MARGIN` of the best, are taken (at most
-`MAX_ROLES`). Results are remembered per label, so each label costs one scoring call.
+`MAX_ROLES`), under two contrasts: a role counts only when the model scores it above every
+role left out (a model that likes all statements alike singles out none), and above the roles
+the label is already known to have ("clean mug": the liquid-source statement must beat the
+mug's own "a cup or glass you drink from"). The model then adds what it prefers to the
+knowledge, never what it merely also finds likely. Results are remembered per label, so each
+label costs one scoring call.
 """
 
 from __future__ import annotations
@@ -66,23 +71,35 @@ class RoleGuesser:
                 self._memo[key] = sorted(zip(self.roles, calibrated), key=lambda p: -p[1])
             return self._memo[key]
 
-    def guess(self, label: str) -> list[tuple[str, float]]:
+    def guess(self, label: str, known: frozenset[str] = frozenset()) -> list[tuple[str, float]]:
+        """The roles the model singles out for `label`, beyond the `known` ones: the best (at
+        most `max_roles`, within `margin` of the best) that score above every role left out
+        and above every known role that has a statement."""
         ranked = self.ranked(label)
-        best = ranked[0][1]
-        return [(r, s) for r, s in ranked[: self.max_roles] if s >= best - self.margin]
+        top = [(r, s) for r, s in ranked[: self.max_roles] if s >= ranked[0][1] - self.margin]
+        while top and len(top) < len(ranked) and top[-1][1] <= ranked[len(top)][1]:
+            top.pop()  # tied with a role left out: the model does not tell them apart
+        bar = max((s for r, s in ranked if r in known), default=float("-inf"))
+        return [(r, s) for r, s in top if r not in known and s > bar]
 
     def refine(self, assignment: RoleAssignment) -> RoleAssignment:
         """Add the LLM's roles to an assignment that knowledge and composition left open: no
         entry at all, only a modifier's guess ("sugar cubes"), or a known head with a modifier
         no rule explains ("medicine bottle" where medicine is only portable). A listed label,
-        or a compound composition fully explains, is returned as it is."""
+        or a compound composition fully explains, is returned as it is. The roles only the
+        guess gives are marked (`guessed`): candidates that need them come after the ones the
+        knowledge supports (`affordances.propose`)."""
         if assignment.source != "none" and not assignment.weak and not assignment.open:
             return assignment
-        guessed = self.guess(assignment.label)
-        roles = self.knowledge.expand([r for r, _ in guessed]) | {"portable"}
-        roles |= assignment.roles
-        said = ", ".join(f"{r} ({s:+.2f})" for r, s in guessed)
+        known = frozenset(r for r in assignment.roles if r in self.roles)
+        guessed = self.guess(assignment.label, known)
         before = assignment.why + "; " if assignment.source != "none" else ""
-        return replace(assignment, roles=frozenset(roles), source="llm",
+        if not guessed:
+            best = self.ranked(assignment.label)[0]
+            return replace(assignment, why=before + "the LLM's calibrated role statements "
+                           f"single out no other role (best: {best[0]} {best[1]:+.2f})")
+        added = self.knowledge.expand([r for r, _ in guessed]) | {"portable"}
+        said = ", ".join(f"{r} ({s:+.2f})" for r, s in guessed)
+        return replace(assignment, roles=frozenset(added | assignment.roles), source="llm",
                        why=before + f"the LLM's calibrated role statements: {said}",
-                       llm_scores=tuple(guessed))
+                       llm_scores=tuple(guessed), guessed=frozenset(added - assignment.roles))

@@ -21,7 +21,8 @@ LEADING = ("the ", "a ", "an ", "my ", "some ")
 @dataclass(frozen=True)
 class RoleAssignment:
     """What a label is taken to be, and why: `source` is "knowledge", "composition", "llm" or
-    "none" (nothing known: only the generic candidates apply)."""
+    "none" (nothing known: only the generic candidates apply). Candidates that need a role in
+    `guessed` rest on the model's guess alone and come after those the knowledge supports."""
 
     label: str
     roles: frozenset[str]
@@ -32,6 +33,7 @@ class RoleAssignment:
     weak: bool = False  # a guess from a modifier alone: the LLM may add to it
     open: bool = False  # a compound whose modifier no rule explains: the LLM may add to it
     llm_scores: tuple[tuple[str, float], ...] = field(default=())
+    guessed: frozenset[str] = frozenset()  # roles only the LLM gives (and what they imply)
 
 
 def _strip(label: str) -> str:

@@ -157,3 +157,59 @@ def test_llm_roles_are_calibrated_against_content_free_labels():
     without = infer_intentions(BiasedRoleModel(), ["zorblat"], llm_roles=False)
     assert "eat the zorblat" not in [c.text for c in without.candidates]
     assert without.roles[0].source == "none"
+
+
+class RoleStatements(Indifferent):
+    """Scores the role statements for one label as given (content-free labels get -3 for
+    each, so a given score is its calibrated lift over -3); every intention alike."""
+
+    def __init__(self, label, liked):
+        super().__init__()
+        self.label, self.liked = label, liked
+
+    def score(self, messages, continuations):
+        self.calls += 1
+        asked = messages[-1].content
+        if not asked.startswith("What is") or self.label not in asked:
+            return [-3.0 for _ in continuations]
+        return [next((v for part, v in self.liked.items() if part in c), -3.0)
+                for c in continuations]
+
+
+POURS = "a liquid that you pour out of it"  # liquid_source's statement
+DRINKS = "a cup or glass you drink from"  # drinkware's
+
+
+def test_a_role_only_the_llm_gives_adds_candidates_after_the_knowledge_ones():
+    objects = ["zorblat mug", "cup"]  # a known head, a modifier nothing explains
+    alone = infer_intentions(Indifferent(), objects, llm_roles=False)
+    told = infer_intentions(RoleStatements("zorblat mug", {POURS: -1.0}), objects)
+    assert "liquid_source" in told.roles[0].guessed and told.roles[0].source == "llm"
+    texts = [c.text for c in told.candidates]
+    pour, pour_out = ("pour water from the zorblat mug into the cup",
+                      "pour water from the zorblat mug")
+    assert {pour, pour_out} <= set(texts) and pour not in [c.text for c in alone.candidates]
+
+    def backed(result):
+        return [p.intention.text for p in result.proposals if p.standing == "knowledge"]
+
+    # the knowledge's own candidates come first, in the same order with the guess or without
+    assert backed(alone) and texts[:len(backed(told))] == backed(told) == backed(alone)
+    # the pair the guess makes usable together before the generic ones, its lone use after
+    generic = [texts.index(p.intention.text) for p in told.proposals if p.standing == "generic"]
+    assert texts.index(pour) < min(generic) and texts.index(pour_out) > max(generic)
+
+
+def test_a_model_that_tells_no_role_apart_adds_none():
+    objects = ["zorblat mug", "cup"]
+    useless = infer_intentions(Indifferent(), objects)
+    alone = infer_intentions(Indifferent(), objects, llm_roles=False)
+    assert useless.roles[0].guessed == frozenset() and useless.roles[0].source == "composition"
+    assert [c.text for c in useless.candidates] == [c.text for c in alone.candidates]
+
+
+def test_a_guess_must_beat_the_role_the_knowledge_already_gives():
+    # pouring from the zorblat mug is likely, but drinking from it more so: nothing is added
+    llm = RoleStatements("zorblat mug", {POURS: -1.5, DRINKS: -1.0})
+    roles = infer_intentions(llm, ["zorblat mug", "cup"]).roles[0]
+    assert roles.guessed == frozenset() and "liquid_source" not in roles.roles
