@@ -200,11 +200,12 @@ def test_a_role_only_the_llm_gives_adds_candidates_after_the_knowledge_ones():
     assert texts.index(pour) < min(generic) and texts.index(pour_out) > max(generic)
 
 
-def test_a_model_that_tells_no_role_apart_adds_none():
-    objects = ["zorblat mug", "cup"]
+@pytest.mark.parametrize("objects", [["zorblat mug", "cup"], ["zorblat", "cup"]])
+def test_a_model_that_tells_no_role_apart_adds_none(objects):
     useless = infer_intentions(Indifferent(), objects)
     alone = infer_intentions(Indifferent(), objects, llm_roles=False)
-    assert useless.roles[0].guessed == frozenset() and useless.roles[0].source == "composition"
+    assert useless.roles[0].guessed == frozenset()
+    assert useless.roles[0].source == alone.roles[0].source != "llm"
     assert [c.text for c in useless.candidates] == [c.text for c in alone.candidates]
 
 
