@@ -53,3 +53,36 @@ def test_the_unseen_part_is_well_formed_and_large_enough():
     for item in items:
         assert item["objects"] and item["accept"] and item["family"]
         assert all(isinstance(o, str) and o == o.strip().lower() for o in item["objects"])
+
+
+def test_a_score_cache_scores_each_continuation_once_and_keeps_to_its_model(tmp_path):
+    from mindeye_kit.reasoning import infer_intentions
+
+    spec = importlib.util.spec_from_file_location("intent_bench_cache", BENCH / "score_cache.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+
+    class Counting:
+        name = "counting"
+
+        def __init__(self):
+            self.scored = []
+
+        def chat(self, messages, **options):
+            raise AssertionError("not asked to chat")
+
+        def score(self, messages, continuations):
+            self.scored += continuations
+            return [-float(len(c)) / 10 for c in continuations]  # shorter is likelier
+
+    path = tmp_path / "scores.json"
+    first = module.RememberedScores(Counting(), path)
+    fresh = infer_intentions(first, ["kettle", "cup"])
+    first.save()
+    again = module.RememberedScores(Counting(), path)
+    assert infer_intentions(again, ["kettle", "cup"]).intentions == fresh.intentions
+    assert first.computed > 0 and again.computed == 0 and again.llm.scored == []
+    other = Counting()
+    other.name = "another model"
+    with pytest.raises(SystemExit, match="counting"):
+        module.RememberedScores(other, path)
