@@ -150,7 +150,8 @@ def test_eval_intent_and_replay_are_the_same_on_two_workers(synthesised):
     from mindeye_kit.intent.evaluation import evaluate
     from mindeye_kit.intent.nearest import NearestClassifier
     from mindeye_kit.intent.training import TrainConfig
-    from mindeye_kit.session.replay_eval import as_json, evaluate_replay
+    from mindeye_kit.session.replay_counts import as_json
+    from mindeye_kit.session.replay_eval import evaluate_replay
 
     recordings = load_recordings(synthesised[0][0].parent, progress=False)
     spec = WindowSpec()

@@ -42,7 +42,8 @@ def command(dataset, models, threshold, hold_s, worker_count, ray_address, as_js
     """
     from ..config import load_effective_config
     from ..intent.data import load_recordings
-    from ..session.replay_eval import ReplayError, as_json as to_json, evaluate_replay
+    from ..session.replay_counts import as_json as to_json
+    from ..session.replay_eval import ReplayError, evaluate_replay
     from ..plugins import get_host
     from ..session.machine import SessionSettings
 

@@ -6,14 +6,8 @@ Per recording and model, the recorded boxes go to `OnlineIntentScorer.update_obj
 recorded gaze to `push_gaze`, in time order, as `Session._perceive` feeds them; each sample's
 scores go to `IntentTrigger.update`, as while observing. No simulator is involved.
 
-- A detection is the moment an object joins the trigger's sequence (the session would now ask
-  about it; its settle wait is not counted). The object is then forgotten by the trigger, so a
-  next detection of it must gather its hold again.
-- A hit: a labelled segment during which its object is detected, within [start, end].
-- A false detection: a detection of an object outside every segment labelled with it.
-- The lead: segment end minus the first detection of its object inside the segment.
-- target top-1 (text and report only): at a segment's end, whether its object has the highest
-  probability of the scorer's latest scores (the offline `target_top1`, online).
+What counts as a detection, a hit, a false detection and the lead is replay_counts.py's
+(kept apart so that those rules are tested alone).
 
 The scores are computed once per recording and model (one online pass, then one batched call of
 the classifier: `_WindowCollector`); the threshold sweep re-runs only the trigger on them.
@@ -21,7 +15,6 @@ the classifier: `_WindowCollector`); the threshold sweep re-runs only the trigge
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,41 +22,13 @@ import numpy as np
 from ..errors import MindeyeError
 from ..intent.online import OnlineIntentScorer
 from ..types import GazeSample, Recording, TrackedObject
-from .trigger import IntentTrigger
+from .replay_counts import ScoreStream, count, detections, stream_context, totals
 
 SWEEP = tuple(round(float(t), 2) for t in np.arange(0.05, 0.96, 0.05))
 
 
 class ReplayError(MindeyeError):
     """A dataset or recording cannot be replayed (no gaze, no objects, unknown model)."""
-
-
-@dataclass
-class ScoreStream:
-    """One recording's scores as the session's trigger would get them: one entry per gaze
-    sample that produced scores."""
-
-    recording_id: str
-    subject: str
-    t_ns: np.ndarray  # (n,) gaze sample times with scores
-    scores: list  # n dicts object id -> p
-    labels: dict  # object id -> label
-    segments: list  # (object id, start ns, end ns)
-    minutes: float
-    boxless_segments: int = 0  # segments whose object had no box at their end
-
-
-@dataclass
-class RecordingCount:
-    recording_id: str
-    subject: str
-    minutes: float
-    segments: int
-    hits: int
-    false: int
-    leads_s: list = field(default_factory=list)
-    top1: int = 0
-    boxless_segments: int = 0
 
 
 def usable(rec: Recording) -> str | None:
@@ -207,7 +172,7 @@ def offline_windows(rec: Recording, spec) -> OnlineWindows:
                                       for k in k_of.tolist()], bool)
     placeholders = [rows[k] for k in k_of[keep].tolist()]
     return OnlineWindows(rec, g[keep].astype(np.int64), placeholders, ws.windows,
-                         _context(rec))
+                         stream_context(rec))
 
 
 def _online_pass(rec: Recording, classifier):
@@ -226,80 +191,7 @@ def _online_pass(rec: Recording, classifier):
         if out:  # the session's trigger sees only samples with scores
             times.append(t)
             scores.append(out)
-    return np.asarray(times, np.int64), scores, _context(rec)
-
-
-def _context(rec: Recording) -> list:
-    """[labels, segments, minutes, boxless segments]: what a ScoreStream keeps beside scores."""
-    labels = {int(o): str(lab) for o, lab in zip(rec.objects.object_id, rec.objects.label)}
-    segments = [(int(s.object_id), int(s.start_ns), int(s.end_ns)) for s in rec.intents]
-    boxless = sum(1 for oid, _s, end in segments if not _has_box(rec, oid, end))
-    g = rec.gaze
-    minutes = float(g.t_ns[-1] - g.t_ns[0]) / 60e9 if len(g) > 1 else 0.0
-    return [labels, segments, minutes, boxless]
-
-
-def _has_box(rec: Recording, object_id: int, t_ns: int) -> bool:
-    rows = np.flatnonzero((rec.objects.object_id == object_id) & (rec.objects.t_ns <= t_ns))
-    return bool(rows.size) and bool(np.isfinite(rec.objects.box[rows[-1]]).all())
-
-
-def detections(stream: ScoreStream, threshold: float, hold_s: float) -> list[tuple[int, int]]:
-    """(t_ns, object id) of every join of the session's trigger, each object forgotten after."""
-    trigger = IntentTrigger(threshold=threshold, hold_s=hold_s)
-    found = []
-    for t, scores in zip(stream.t_ns.tolist(), stream.scores):
-        trigger.update(t, scores, stream.labels)
-        for member in list(trigger.sequence):
-            found.append((member.joined_ns, member.object_id))
-            trigger.forget(member.object_id)
-    return found
-
-
-def count(stream: ScoreStream, found: list[tuple[int, int]]) -> RecordingCount:
-    """Hits, leads and false detections of one recording's detections."""
-    by_object: dict[int, list[int]] = {}
-    for t, oid in found:
-        by_object.setdefault(oid, []).append(t)
-    hits, leads = 0, []
-    for oid, start, end in stream.segments:
-        inside = [t for t in by_object.get(oid, []) if start <= t <= end]
-        if inside:
-            hits += 1
-            leads.append((end - min(inside)) / 1e9)
-    false = sum(1 for t, oid in found
-                if not any(o == oid and s <= t <= e for o, s, e in stream.segments))
-    return RecordingCount(stream.recording_id, stream.subject, stream.minutes,
-                          len(stream.segments), hits, false, leads, _top1(stream),
-                          stream.boxless_segments)
-
-
-def _top1(stream: ScoreStream) -> int:
-    hits = 0
-    for oid, _start, end in stream.segments:
-        i = int(np.searchsorted(stream.t_ns, end, side="right")) - 1
-        if i < 0:
-            continue
-        scores = stream.scores[i]
-        best = max(scores.items(), key=lambda kv: (kv[1], -kv[0]), default=(None, 0.0))
-        hits += int(best[0] == oid and best[1] > 0)
-    return hits
-
-
-def totals(counts: list[RecordingCount]) -> dict:
-    """The issue's per-model keys (and target top-1, for the text and the report)."""
-    segments = sum(c.segments for c in counts)
-    minutes = sum(c.minutes for c in counts)
-    leads = [lead for c in counts for lead in c.leads_s]
-    return {"hit_rate": sum(c.hits for c in counts) / segments if segments else None,
-            "false_triggers_per_min": (sum(c.false for c in counts) / minutes
-                                       if minutes else None),
-            "lead_s_median": float(np.median(leads)) if leads else None,
-            "segments": segments, "minutes": round(minutes, 3),
-            "target_top1": sum(c.top1 for c in counts) / segments if segments else None}
-
-
-JSON_KEYS = ("hit_rate", "false_triggers_per_min", "lead_s_median", "segments", "minutes")
+    return np.asarray(times, np.int64), scores, stream_context(rec)
 
 
 @dataclass(frozen=True)
@@ -365,15 +257,3 @@ def evaluate_replay(recordings: list[Recording], classifiers: dict, *, threshold
             curve.append([thr, row["hit_rate"], row["false_triggers_per_min"]])
         result["sweep"][name] = curve
     return result
-
-
-def as_json(result: dict) -> dict:
-    """Exactly the issue's JSON: models (its five keys) and sweep."""
-    return {"models": {m: {k: _finite(v[k]) for k in JSON_KEYS}
-                       for m, v in result["models"].items()},
-            "sweep": {m: [[t, _finite(h), _finite(f)] for t, h, f in rows]
-                      for m, rows in result["sweep"].items()}}
-
-
-def _finite(v):
-    return None if v is None or (isinstance(v, float) and math.isnan(v)) else v

@@ -33,7 +33,8 @@ from ..intent.nearest import NearestClassifier
 from ..intent.training import TrainConfig, train
 from ..intent.checkpoint import classifier_from_checkpoint
 from ..gaze.windows import WindowSpec
-from .replay_eval import count, detections, offline_windows, totals
+from .replay_counts import count, detections, totals
+from .replay_eval import offline_windows
 
 SHIFTS = tuple(round(float(v), 2) for v in np.arange(-3.0, 6.01, 1.0))
 THRESHOLD, HOLD_S = 0.5, 0.25

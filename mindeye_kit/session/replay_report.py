@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..intent.report import save_figure
-from .replay_eval import as_json
+from .replay_counts import as_json
 
 
 def _fmt(v, digits: int = 3) -> str:

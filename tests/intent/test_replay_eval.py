@@ -8,7 +8,8 @@ import pytest
 
 from mindeye_kit.gaze.windows import grid_time
 from mindeye_kit.intent.nearest import NearestClassifier
-from mindeye_kit.session.replay_eval import ReplayError, as_json, evaluate_replay
+from mindeye_kit.session.replay_counts import as_json
+from mindeye_kit.session.replay_eval import ReplayError, evaluate_replay
 from mindeye_kit.recording import read_recording, write_recording
 from mindeye_kit.types import GazeTable, IntentSegment, ObjectTable, Recording
 

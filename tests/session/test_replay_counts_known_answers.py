@@ -1,11 +1,17 @@
-"""Known answers for `mindeye eval replay`'s counts (replay_eval.count and totals): hits, false
-detections per minute, the lead and the online target top-1, on detections written by hand so
-that each rule of the module docstring decides one number."""
+"""Known answers for `mindeye eval replay`'s counts (session/replay_counts.py): the detections
+of the session's trigger, hits, false detections per minute, the lead, the online target top-1
+and the JSON, on scores and detections written by hand so that each rule of the module
+docstring decides one number. `make mutation` runs these against replay_counts.py."""
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from mindeye_kit.session.replay_eval import ScoreStream, count, totals
+from mindeye_kit.session.replay_counts import (
+    ScoreStream, as_json, count, detections, stream_context, totals,
+)
+from mindeye_kit.types import GazeTable, IntentSegment, ObjectTable, Recording
 
 S = 1_000_000_000
 
@@ -67,3 +73,85 @@ def test_online_target_top1_uses_the_latest_scores_at_each_segment_end():
     assert count(tied_in_favour, []).top1 == 1
     zero = stream([(1, 0, 2)], t_s=(1,), scores=({1: 0.0},))
     assert count(zero, []).top1 == 0  # a probability of 0 is no choice
+
+
+def test_a_segment_holds_its_first_and_last_nanosecond_and_no_more():
+    st = stream([(1, 10, 12)])
+    for t, hits, false, leads in [(10 * S - 1, 0, 1, []), (10 * S, 1, 0, [2.0]),
+                                  (12 * S, 1, 0, [0.0]), (12 * S + 1, 0, 1, [])]:
+        c = count(st, [(t, 1)])
+        assert (c.hits, c.false, c.leads_s) == (hits, false, leads), t
+
+
+def test_the_lead_is_from_the_first_detection_inside_and_any_segment_of_the_object_holds():
+    st = stream([(1, 0, 5), (1, 10, 15), (2, 10, 15)])
+    # out of time order on purpose: the lead is from the earliest, not the first listed
+    c = count(st, [(13 * S, 1), (int(11.5 * S), 1), (3 * S, 1), (7 * S, 1)])
+    assert (c.segments, c.hits, c.false) == (3, 2, 1)  # 7 s is in neither of the cup's
+    assert c.leads_s == [2.0, 3.5]  # exact: whole nanoseconds over 1e9
+
+
+def test_a_count_keeps_the_recordings_identity_minutes_and_boxless_segments():
+    st = replace(stream([(1, 0, 5)], minutes=0.75), boxless_segments=2)
+    c = count(st, [])
+    assert (c.recording_id, c.subject, c.minutes, c.boxless_segments) == ("rec", "s1", 0.75, 2)
+
+
+def test_a_recording_without_segments_counts_only_false_detections():
+    c = count(stream([], minutes=2.0), [(1 * S, 1), (5 * S, 2), (5 * S, 3)])
+    assert (c.segments, c.hits, c.false, c.leads_s, c.top1) == (0, 0, 3, [], 0)
+    t = totals([c])
+    assert (t["hit_rate"], t["lead_s_median"], t["target_top1"], t["segments"]) == (
+        None, None, None, 0)
+    assert t["false_triggers_per_min"] == 1.5
+    both = totals([c, count(stream([(1, 0, 5)], minutes=1.0), [(1 * S, 1)])])
+    assert (both["hit_rate"], both["false_triggers_per_min"], both["minutes"],
+            both["lead_s_median"]) == (1.0, 1.0, 3.0, 4.0)
+    assert totals([count(stream([], minutes=1 / 60), [])])["minutes"] == 0.017  # 3 decimals
+
+
+def test_the_per_minute_denominator_is_the_gaze_span_and_boxless_segments_are_counted():
+    t = np.array([5 * S, 20 * S, 95 * S], np.int64)  # 90 s from the first to the last sample
+    gaze = GazeTable(t, np.zeros(3), np.zeros(3), np.ones(3, bool))
+    objects = ObjectTable(np.array([0, 0, 50 * S], np.int64), np.array([1, 2, 2], np.int64),
+                          np.array(["cup", "kettle", "kettle"], object),
+                          np.array([[0, 0, 1, 1], [0, 0, 2, 2], [np.nan] * 4]), np.ones(3))
+    intents = [IntentSegment(1, 10 * S, 20 * S), IntentSegment(2, 10 * S, 40 * S),
+               IntentSegment(2, 40 * S, 60 * S),   # the kettle is gone at 50 s: no box at the end
+               IntentSegment(3, 10 * S, 20 * S),   # never boxed
+               IntentSegment(2, 0, 0)]             # boxed from its first nanosecond
+    rec = Recording({"recording_id": "r", "subject": "s"}, gaze, objects, intents)
+    labels, segments, minutes, boxless = stream_context(rec)
+    assert labels == {1: "cup", 2: "kettle"}
+    assert segments == [(s.object_id, s.start_ns, s.end_ns) for s in intents]
+    assert (minutes, boxless) == (1.5, 2)
+    for n in (1, 0):  # one sample spans no time, nor does none: no rate, and no division
+        few = Recording({}, GazeTable(t[:n], np.zeros(n), np.zeros(n), np.ones(n, bool)))
+        assert stream_context(few) == [{}, [], 0.0, 0]
+
+
+TENTH = S // 10
+
+
+def test_a_continued_look_fires_again_each_hold_and_below_the_threshold_never():
+    """10 Hz scores; p = 1 gathers 0.1 s of evidence a sample (the first sample none). With a
+    hold of 0.35 s the cup joins at 0.4 s, is forgotten, and joins again at 0.8 s. The kettle
+    at 0.9 stays under the threshold of 0.95; the plate has p = 1 but no label (a tracked
+    object the session could not name)."""
+    scores = [{1: 1.0, 2: 0.9, 3: 1.0}] * 10
+    st = ScoreStream("rec", "s1", np.arange(10, dtype=np.int64) * TENTH, scores,
+                     {1: "cup", 2: "kettle"}, [(1, 5 * TENTH, 10 * TENTH)], 1 / 60)
+    found = detections(st, threshold=0.95, hold_s=0.35)
+    assert found == [(4 * TENTH, 1), (8 * TENTH, 1)]
+    c = count(st, found)
+    assert (c.hits, c.false, c.leads_s) == (1, 1, [0.2])
+
+
+def test_the_json_keeps_the_five_keys_and_writes_nan_as_null():
+    at = {"hit_rate": 0.25, "false_triggers_per_min": float("nan"), "lead_s_median": None,
+          "segments": 4, "minutes": 2.5, "target_top1": 0.5}
+    doc = as_json({"models": {"m": at}, "recordings": {},
+                   "sweep": {"m": [[0.5, 0.25, 1.5], [0.9, float("nan"), 0.0]]}})
+    assert doc == {"models": {"m": {"hit_rate": 0.25, "false_triggers_per_min": None,
+                                    "lead_s_median": None, "segments": 4, "minutes": 2.5}},
+                   "sweep": {"m": [[0.5, 0.25, 1.5], [0.9, None, 0.0]]}}
