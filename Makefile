@@ -45,7 +45,8 @@ test-long: $(STAMP)
 
 # Mutation testing (mutmut) of the decision modules, each against its own few fast test files
 # (tools/mutation.py lists them); tens of minutes in all, not part of `make test`.
-# MUTATE="metrics trigger" runs only those; scores go to build/mutation/scores.json.
+# MUTATE="metrics trigger" runs only those; scores go to build/mutation/scores.json. The driver
+# sets its own niceness (10, tools/mutation.py says why), so a direct call runs alike.
 MUTATE ?=
 $(VENV)/.mindeye-mutation: $(STAMP)
 	$(PIP) install -q -e '.[mutation]'
@@ -53,7 +54,7 @@ $(VENV)/.mindeye-mutation: $(STAMP)
 	touch $@
 
 mutation: $(VENV)/.mindeye-mutation
-	nice -n 19 $(PY) tools/mutation.py $(MUTATE) --json build/mutation/scores.json
+	$(PY) tools/mutation.py $(MUTATE) --json build/mutation/scores.json
 
 clean-venv:
 	rm -rf $(VENV)

@@ -40,11 +40,18 @@ MODULES: dict[str, tuple[str, list[str]]] = {
     "validate": ("mindeye_kit/recording/validate.py", ["tests/recording/test_refusals.py"]),
     "reader": ("mindeye_kit/recording/reader.py",
                ["tests/recording/test_format_v1.py", "tests/recording/test_refusals.py",
-                "tests/recording/test_events_file.py"]),
+                "tests/recording/test_events_file.py", "tests/recording/test_reader_decisions.py"]),
     "events_eval": ("mindeye_kit/gaze/events_eval.py", ["tests/gaze/test_events_eval.py"]),
     # its known answers use classifiers defined in the test: no network is trained
     "evaluation": ("mindeye_kit/intent/evaluation.py", ["tests/intent/test_evaluation.py"]),
+    "replay_counts": ("mindeye_kit/session/replay_counts.py",
+                      ["tests/session/test_replay_counts_known_answers.py"]),
 }
+
+# The run's niceness, set here so that `make mutation` and a direct call run alike. Not 19: on
+# a machine shared with other jobs at nice 10, a mutant at 19 got under a tenth of a core and
+# ran into mutmut's time limit (session 6), which counts it a timeout and says nothing.
+NICENESS = 10
 
 # Tests left out of a module's run: they start `mindeye` in a subprocess, which imports the
 # worktree's code and not the mutant (so they cannot kill one), and cost a minute each.
@@ -127,6 +134,7 @@ def main(argv=None) -> int:
     parser.add_argument("--survivors", action="store_true",
                         help="print the surviving mutants' diffs of modules already run")
     args = parser.parse_args(argv)
+    os.nice(max(0, NICENESS - os.nice(0)))  # never lowers it: a caller may ask for nicer
     unknown = [m for m in args.modules if m not in MODULES]
     if unknown:
         parser.error(f"unknown module {unknown[0]!r}; choose from {', '.join(MODULES)}")
