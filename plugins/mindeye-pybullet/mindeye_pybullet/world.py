@@ -107,7 +107,8 @@ class World:
         self.head_sway_deg = head_sway_deg
         self.head = HeadPose()
         self.sim_time = 0.0
-        self.steps = 0
+        self.steps = 0  # physics steps of this world (never repeats: the frame cache's key)
+        self.trial_steps = 0  # since the trial's layout: what the monitors' phase counts
         self._step_hook = None
         self.objects: list[Placed] = []
         self.scenario: Scenario | None = None
@@ -177,7 +178,7 @@ class World:
                                 f"{', '.join(catalogue.LABELS)}")
         with self.lock:
             self._layout_version += 1
-            self._clear()
+            self._start_physics_afresh()
             for object_id, (label, (x, y), yaw) in enumerate(layout, start=1):
                 spec = catalogue.CATALOGUE[label]
                 body = catalogue.build(self.p, spec, (x, y, 0.0), yaw, self.p._client)
@@ -198,14 +199,16 @@ class World:
                 targets=tuple(targets), intention=intention)
             return self.scenario
 
-    def _clear(self) -> None:
-        for placed in self.objects:
-            self.p.removeBody(placed.body)
-        for bodies in self.monitors.particles.values():
-            for body in bodies:
-                self.p.removeBody(body)
+    def _start_physics_afresh(self) -> None:
+        """Every trial starts from the same physics, whatever ran before it in this world (an
+        evaluation worker runs many trials in one). Removing the last trial's bodies is not
+        enough: pybullet then numbers the new bodies after the old ones, which changes the order
+        it solves contacts in, and the monitors every 4th and 12th step keep the old phase; a
+        trial's grasp could then succeed on one worker and fail on another."""
         self.objects = []
         self.monitors = Monitors()
+        self.trial_steps = 0
+        self._build_static()
 
     # --- queries -----------------------------------------------------------------------
 
@@ -286,8 +289,9 @@ class World:
         with self.lock:
             self.p.stepSimulation()
             self.steps += 1
+            self.trial_steps += 1
             self.sim_time += self.time_step
-            if self.steps % 4 == 0:
+            if self.trial_steps % 4 == 0:
                 self._watch()
         hook = self._step_hook
         if hook is not None:
@@ -324,7 +328,7 @@ class World:
                 if target.spec.container.contains((local[0], local[1], 0.0)) and local[2] > 0:
                     m.over.add((placed.label, target.label))
             emitted = m.particles.setdefault(placed.label, [])
-            if tilt >= TILT_TO_POUR_DEG and len(emitted) < MAX_PARTICLES and self.steps % 12 == 0:
+            if tilt >= TILT_TO_POUR_DEG and len(emitted) < MAX_PARTICLES and self.trial_steps % 12 == 0:
                 emitted.append(self._emit(tip))
 
     def stream_point(self, placed: Placed) -> np.ndarray:

@@ -353,3 +353,45 @@ def test_a_computed_pose_outside_halts_before_the_arm_goes_there():
         assert low.world.position("cup")[2] < 0.02  # never lifted
     finally:
         low.close()
+
+
+
+def _pour_kettle_into_cup(robot):
+    """A trial: where the kettle and the water ended after pouring into the cup."""
+    robot.reset(0)
+    robot.world.setup([("kettle", (0.5, -0.12), 0.2), ("cup", (0.5, 0.15), 0.0)],
+                      family="pour", targets=("kettle", "cup"))
+    poured = robot.execute(step("pour", source="kettle", target="cup"))
+    assert poured.ok, poured.reason
+    world = robot.world
+    kettle = np.concatenate(world.pose("kettle"))
+    water = [world.p.getBasePositionAndOrientation(body)[0]
+             for body in world.monitors.particles.get("kettle", [])]
+    return kettle, np.array(water), world.arm_joints()
+
+
+@pytest.mark.slow
+def test_a_trial_comes_out_the_same_whatever_ran_before_it_in_the_world():
+    """An evaluation worker runs many trials in one world (`eval system --workers`): each must
+    come out exactly as it does in a fresh world, or one worker's pour succeeds where
+    another's fails and two runs of the same seed disagree."""
+    from mindeye_pybullet.robot import PybulletRobot
+
+    fresh = PybulletRobot(seed=0)
+    try:
+        alone = _pour_kettle_into_cup(fresh)
+    finally:
+        fresh.close()
+    used = PybulletRobot(seed=0)
+    try:
+        used.reset(0)
+        used.world.setup([("apple", (0.45, -0.1), 0.0)], family="fetch", targets=("apple",))
+        assert used.execute(step("grasp", object="the apple")).ok
+        for _ in range(5):  # a trial of any length: not a whole number of monitor periods
+            used.world.step()
+        after_another = _pour_kettle_into_cup(used)
+    finally:
+        used.close()
+    assert len(alone[1]) > 0, "the pour must have poured water"
+    for what, a, b in zip(("kettle", "water", "arm"), alone, after_another):
+        assert a.shape == b.shape and np.array_equal(a, b), f"the {what} differs: {a} != {b}"
