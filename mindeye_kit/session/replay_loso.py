@@ -33,7 +33,8 @@ from ..intent.nearest import NearestClassifier
 from ..intent.training import TrainConfig, train
 from ..intent.checkpoint import classifier_from_checkpoint
 from ..gaze.windows import WindowSpec
-from .replay_eval import count, detections, offline_windows, totals
+from .replay_counts import count, detections, totals
+from .replay_eval import offline_windows
 
 SHIFT_STEP = 1.0  # sessions 5 and 6; --shift-step makes the grid finer
 
