@@ -7,7 +7,9 @@ without its weights on this machine is timed as its architecture (yolov8s-worldv
 the same layers and input size, random weights, text embeddings injected instead of CLIP);
 speed does not depend on the weights' values, and the result says which was timed.
 `yolo-world-onnx` / `-openvino` are the same model exported with the vocabulary baked in
-(into a scratch cache, removed after), with `speedup_over_pytorch`. Every detector but
+(into a scratch cache, removed after), with `speedup_over_pytorch`; `-openvino-int8` is the
+OpenVINO export quantized to 8 bits, calibrated on frames of the camera panning over the
+photograph (CALIBRATION_FRAMES of them: speed does not depend on how many). Every detector but
 sim-oracle is also run as a session runs it (bench/tracked.py: `ratio_to_30hz_tracked`,
 `box_latency_ms_p95`, ...).
 """
@@ -25,6 +27,7 @@ from . import SCENE_HZ
 from ..types import SCENE_SIZE
 
 VOCABULARY = ["cup", "bottle", "bowl", "kettle", "plant", "switch"]
+CALIBRATION_FRAMES = 16
 
 
 def _photo() -> np.ndarray:
@@ -75,7 +78,21 @@ def _yolo_architecture(host, options: dict):
 VARIANTS = [("sim-oracle", "sim-oracle", {}), ("ssd-coco", "ssd-coco", {}),
             ("yolo-world", "yolo-world", {}),
             ("yolo-world-onnx", "yolo-world", {"export": "onnx"}),
-            ("yolo-world-openvino", "yolo-world", {"export": "openvino"})]
+            ("yolo-world-openvino", "yolo-world", {"export": "openvino"}),
+            ("yolo-world-openvino-int8", "yolo-world", {"export": "openvino-int8"})]
+
+
+def _calibration_folder(scratch: str) -> str:
+    """Frames to calibrate the int8 export on: the photograph panning, as images."""
+    import cv2
+
+    folder = os.path.join(scratch, "calibration")
+    os.makedirs(folder, exist_ok=True)
+    photo = _photo()
+    for k in range(CALIBRATION_FRAMES):
+        shifted = np.roll(photo, 40 * k, axis=1)[:, :, ::-1]  # BGR for OpenCV
+        cv2.imwrite(os.path.join(folder, f"{k:03d}.png"), shifted)
+    return folder
 
 
 def _tracked(detector, name: str, quick: bool) -> dict:
@@ -107,6 +124,9 @@ def run(quick: bool = False) -> dict:
             continue
         if "export" in options:
             options = {**options, "export_dir": scratch.name}
+        if options.get("export") == "openvino-int8":
+            options.update(calibration=_calibration_folder(scratch.name),
+                           calibration_frames=CALIBRATION_FRAMES)
         note: dict = {}
         try:
             detector = host.create("detector", plugin, options)

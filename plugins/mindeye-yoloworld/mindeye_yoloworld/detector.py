@@ -11,6 +11,8 @@ detector (`mindeye_kit.detection.tracking.track_frame` picks it up).
 
 Speed: `export = "onnx" | "openvino"` runs the model exported with the vocabulary baked in
 (export.py), cached by weights and vocabulary; the PyTorch model is then only used to export.
+`export = "openvino-int8"` quantizes that OpenVINO export to 8 bits, calibrated on the user's
+own frames (`calibration`): faster on a CPU, at some cost in accuracy, so never a default.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import warnings
 from typing import Literal, Sequence
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from mindeye_kit.detection import ModelFilesMissing
 from mindeye_kit.detection.frames import clip_box, frame_image
@@ -48,10 +50,23 @@ class YoloWorldDetector:
         hold_s: float = Field(0.3, ge=0.0, le=5.0,
                               description="track(): keep reporting a missed object this long")
         max_det: int = Field(100, ge=1, le=1000)
-        export: Literal["none", "onnx", "openvino"] = Field(
-            "none", description="run the model exported with the vocabulary baked in")
+        export: Literal["none", "onnx", "openvino", "openvino-int8"] = Field(
+            "none", description="run the model exported with the vocabulary baked in "
+                                "(openvino-int8: quantized to 8 bits, needs calibration)")
         export_dir: str | None = Field(None, description="cache of exports (default: "
                                                          "<ultralytics weights_dir>/mindeye-exports)")
+        calibration: str | None = Field(
+            None, description="openvino-int8: frames to calibrate on: a scene video, a "
+                              "recording or dataset folder, or a folder of images")
+        calibration_frames: int = Field(300, ge=1, le=10000,
+                                        description="openvino-int8: frames taken, evenly spread")
+
+        @model_validator(mode="after")
+        def _int8_needs_calibration(self):
+            if self.export == "openvino-int8" and not self.calibration:
+                raise ValueError("export 'openvino-int8' needs calibration = a scene video, a "
+                                 "recording folder or a folder of images from your camera")
+            return self
 
     def __init__(self, **options):
         from mindeye_kit.detection.tracking import HoldMissed
@@ -70,6 +85,11 @@ class YoloWorldDetector:
         self._weights_digest: str | None = None
         self._runner = None  # the exported model for the current vocabulary
         self.last_export: tuple[str, bool] | None = None  # (path, built now rather than cached)
+        self._calibration = None  # openvino-int8: the calibration files, checked now
+        if o.export == "openvino-int8":
+            from . import calibration
+
+            self._calibration = calibration.sources(o.calibration)
 
     @classmethod
     def doctor(cls, **options) -> list[str]:
@@ -159,23 +179,36 @@ class YoloWorldDetector:
         if self.options.export == "none":
             return self.model
         if self._runner is None:
-            from pathlib import Path
-
             from ultralytics import YOLO
 
-            from . import export
-
-            o = self.options
-            key = export.export_key(weights=self.weights_digest(), words=self._labels,
-                                    embeddings=self._embeddings_digest, imgsz=o.imgsz,
-                                    fmt=o.export)
-            cache = Path(o.export_dir).expanduser() if o.export_dir \
-                else export.default_cache_dir()
-            path, built = export.export(self.model, fmt=o.export, imgsz=o.imgsz, key=key,
-                                        cache_dir=cache)
+            path, built = self._exported()
             self._runner = YOLO(str(path), task="detect")
             self.last_export = (str(path), built)
         return self._runner
+
+    def _exported(self):
+        """(the export for the current vocabulary, built now): from the cache when it is there."""
+        from pathlib import Path
+
+        from . import export
+
+        o = self.options
+        cache = Path(o.export_dir).expanduser() if o.export_dir else export.default_cache_dir()
+        decided = dict(weights=self.weights_digest(), words=self._labels,
+                       embeddings=self._embeddings_digest, imgsz=o.imgsz)
+        fmt = "openvino" if o.export == export.INT8 else o.export
+        path, built = export.export(self.model, fmt=fmt, imgsz=o.imgsz, cache_dir=cache,
+                                    key=export.export_key(**decided, fmt=fmt))
+        if o.export != export.INT8:
+            return path, built
+        from . import calibration
+
+        sources = self._calibration
+        key = export.export_key(**decided, fmt=export.INT8, calibration="\n".join(
+            [calibration.identity(sources), str(o.calibration_frames)]))
+        return export.quantized(path, key=key, cache_dir=cache, calibration_inputs=lambda: [
+            calibration.network_input(f, o.imgsz)
+            for f in calibration.frames(sources, o.calibration_frames)])
 
     def weights_digest(self) -> str:
         """A hash of the weights: of the file, or of the parameters when there is none (an

@@ -8,9 +8,11 @@ and NMS, the mapping of class indices back to vocabulary words, the pixel frame 
 and ultralytics' tracker.
 """
 
+import importlib.util
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -201,13 +203,24 @@ def _square(frame):
     return SceneFrame(frame.t_ns, 400, 400, image)
 
 
-def _exporting(weights, fmt, cache, words, emb):
+def _exporting(weights, fmt, cache, words, emb, **options):
     from mindeye_yoloworld.detector import YoloWorldDetector
 
     det = YoloWorldDetector(weights=str(weights), imgsz=160, conf=0.3, export=fmt,
-                            export_dir=str(cache))
+                            export_dir=str(cache), **options)
     det.set_text_embeddings(words, emb)
     return det
+
+
+def _built_and_detecting(det, frame, cache, name):
+    """A first detection with a new export: built now into `cache`, boxes of the vocabulary
+    inside the 400 x 400 frame; (detections, the export's path)."""
+    found = det.detect(frame, VOCAB)
+    path, built = det.last_export
+    assert built and path.endswith(name) and path.startswith(str(cache))
+    assert found and {d.label for d in found} <= set(VOCAB)
+    assert all(0 <= d.box[0] < d.box[2] <= 400 and 0 <= d.box[1] < d.box[3] <= 400 for d in found)
+    return found, path
 
 
 @pytest.mark.slow
@@ -217,11 +230,7 @@ def test_onnx_export_bakes_the_vocabulary_in_and_is_rebuilt_only_when_it_changes
     cache = tmp_path / "exports"
     det = _exporting(saved_weights, "onnx", cache, VOCAB, embeddings)
     frame = _square(coffee_frame)
-    found = det.detect(frame, VOCAB)
-    path, built = det.last_export
-    assert built and path.endswith("model.onnx") and path.startswith(str(cache))
-    assert found and {d.label for d in found} <= set(VOCAB)
-    assert all(0 <= d.box[0] < d.box[2] <= 400 and 0 <= d.box[1] < d.box[3] <= 400 for d in found)
+    found, path = _built_and_detecting(det, frame, cache, "model.onnx")
     # The exported graph computes what the PyTorch model with these embeddings computes.
     x = torch.rand(1, 3, 160, 160, generator=torch.Generator().manual_seed(2))
     with torch.no_grad():
@@ -255,6 +264,65 @@ def test_openvino_export_detects_with_the_vocabulary(saved_weights, embeddings, 
     assert len(found) == pytest.approx(len(torch_boxes.detect(frame, VOCAB)), rel=0.2)
 
 
+@pytest.mark.slow
+def test_openvino_int8_export_is_quantized_on_the_users_frames_and_cached(
+        saved_weights, embeddings, coffee_frame, tmp_path):
+    ov = pytest.importorskip("openvino")
+    pytest.importorskip("nncf")
+    import cv2
+
+    from mindeye_yoloworld.calibration import network_input
+
+    frames = tmp_path / "calibration"  # the user's own frames: the photograph, panning
+    frames.mkdir()
+    for k in range(3):
+        cv2.imwrite(str(frames / f"{k}.png"), np.roll(coffee_frame.image[:, :, ::-1], 30 * k, 1))
+    cache = tmp_path / "exports"
+    int8 = dict(calibration=str(frames), calibration_frames=3)
+    det = _exporting(saved_weights, "openvino-int8", cache, VOCAB, embeddings, **int8)
+    frame = _square(coffee_frame)
+    found, path = _built_and_detecting(det, frame, cache, "model_int8_openvino_model")
+    # Really 8-bit: a quantizer before the convolutions (the box decoding excepted).
+    core = ov.Core()
+    model = core.read_model(next(Path(path).glob("*.xml")))
+    kinds = [op.get_type_name() for op in model.get_ops()]
+    assert kinds.count("FakeQuantize") >= 0.9 * (kinds.count("Convolution") - 1)
+    # Calibrated on the frames as the network sees them: the quantizer on the input image
+    # spans 0-1 (pixels / 255), as the calibration frames do.
+    image_range = [_constant(fq.input_value(i)) for fq in model.get_ops()
+                   if fq.get_type_name() == "FakeQuantize" and _feeds_on_input(fq)
+                   for i in (1, 2)]
+    assert image_range and -0.01 <= min(image_range) <= 0.05 and 0.8 <= max(image_range) <= 1.01
+    # It was quantized from the float export of the same words, which stays cached beside it,
+    # and its boxes are that model's to a fraction of a pixel: the box decoding stayed in
+    # floating point (8 bits over a 160 px range would round them by up to 0.6 px).
+    float_det = _exporting(saved_weights, "openvino", cache, VOCAB, embeddings)
+    float_det.detect(frame, VOCAB)
+    float_path, float_built = float_det.last_export
+    assert not float_built
+    x = network_input(coffee_frame.image, 160)
+    f32, i8 = (core.compile_model(core.read_model(next(Path(p).glob("*.xml"))), "CPU")(x)[0]
+               for p in (float_path, path))
+    assert f32.shape == i8.shape == (1, 4 + len(VOCAB), 525)
+    np.testing.assert_allclose(i8[0, :4], f32[0, :4], atol=0.05)
+    # Same calibration in a new session: the cached file, not a new quantization.
+    again = _exporting(saved_weights, "openvino-int8", cache, VOCAB, embeddings, **int8)
+    assert _box_set(again.detect(frame, VOCAB)) == _box_set(found)
+    assert again.last_export == (path, False)
+
+
+def _constant(output):
+    return float(np.asarray(output.get_node().get_data()).ravel()[0])
+
+
+def _feeds_on_input(node):
+    """Whether the node reads the model's input image (through type conversions only)."""
+    source = node.input_value(0).get_node()
+    while source.get_type_name() == "Convert":
+        source = source.input_value(0).get_node()
+    return source.get_type_name() == "Parameter"
+
+
 def test_an_export_key_changes_with_weights_words_embeddings_and_size(saved_weights, tmp_path):
     from mindeye_yoloworld import export
 
@@ -268,6 +336,10 @@ def test_an_export_key_changes_with_weights_words_embeddings_and_size(saved_weig
     for change in (dict(weights=export.file_digest(other)), dict(words=VOCAB[::-1]),
                    dict(embeddings="e2"), dict(imgsz=320), dict(fmt="openvino")):
         assert export.export_key(**{**base, **change}) != key, change
+    if importlib.util.find_spec("nncf"):  # int8: the calibration files and frame count too
+        int8 = {**base, "fmt": "openvino-int8"}
+        assert export.export_key(**int8, calibration="files-1\n300") != export.export_key(
+            **int8, calibration="files-2\n300") != export.export_key(**int8)
 
 
 def test_an_unknown_export_format_is_refused_by_the_options():
