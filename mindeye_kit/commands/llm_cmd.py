@@ -200,12 +200,14 @@ def explain(objects: str, llm_name: str | None, no_llm_roles: bool, as_json: boo
         result = InferenceResult(pick_diverse(ranked), method="knowledge order",
                                  candidates=ranked, roles=roles, proposals=proposals)
     why = {p.intention.text: p.why for p in result.proposals}
+    standing = {p.intention.text: p.standing for p in result.proposals}
     asked = {i.text for i in result.intentions}
     doc = {"objects": labels, "knowledge": knowledge.sources,
            "roles": [{"label": a.label, "roles": sorted(a.roles), "source": a.source,
                       "why": a.why, "content": a.content} for a in result.roles],
            "candidates": [{"text": c.text, "objects": list(c.objects), "score": c.score,
-                           "asked": c.text in asked, "why": why.get(c.text, "")}
+                           "asked": c.text in asked, "why": why.get(c.text, ""),
+                           "standing": standing.get(c.text, "")}
                           for c in result.candidates],
            "intentions": [i.text for i in result.intentions]}
     if as_json:
@@ -218,7 +220,7 @@ def explain(objects: str, llm_name: str | None, no_llm_roles: bool, as_json: boo
     for row in doc["candidates"]:
         mark = "*" if row["asked"] else " "
         score = f"{row['score']:+.2f}" if row["score"] is not None else "  -  "
-        click.echo(f" {mark} {score}  {row['text']}  <- {row['why']}")
+        click.echo(f" {mark} {score}  {row['text']}  <- {row['why']} [{row['standing']}]")
 
 
 @command.command("plan")

@@ -64,4 +64,5 @@ def test_explain_shows_roles_their_source_and_why(workdir):
     assert "medicine" in drops["roles"]
     assert glass["source"] == "composition" and "drink" in glass["roles"]
     assert doc["candidates"][0]["why"].startswith("combination")
+    assert doc["candidates"][0]["standing"] == "knowledge"  # no label here is left to a guess
     assert any(c["text"].startswith("take the") for c in doc["candidates"] if c["asked"])
