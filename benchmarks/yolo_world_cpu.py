@@ -94,6 +94,7 @@ def main() -> dict:
     parser.add_argument("--variants", default=",".join(VARIANTS))
     args = parser.parse_args()
     os.environ.setdefault("YOLO_OFFLINE", "1")
+    os.environ.setdefault("YOLO_VERBOSE", "False")  # ultralytics logs to stdout: keep it JSON
     warnings.simplefilter("ignore")
     import torch
 

@@ -65,9 +65,9 @@ def export_key(*, weights: str, words: Sequence[str], embeddings: str, imgsz: in
 
     parts = [weights, "\n".join(words), embeddings, str(imgsz), fmt, ultralytics.__version__]
     if calibration:  # only int8 exports have one; the others keep their earlier keys
-        import nncf
+        from importlib.metadata import version  # not `import nncf`: seconds, for a key
 
-        parts += [calibration, nncf.__version__]
+        parts += [calibration, version("nncf")]
     return hashlib.sha256("\0".join(parts).encode()).hexdigest()[:24]
 
 
