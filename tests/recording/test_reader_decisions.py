@@ -245,3 +245,20 @@ def test_intents_name_unknown_objects_and_read_without_objects_or_intention(tmp_
     alone = folder_with(sub(tmp_path, "alone"), intents=INTENTS + "4,1000,1500\n")
     assert problems(alone) == []
     assert [s.object_id for s in read_recording(alone).intents] == [4]
+
+
+# --- events.csv --------------------------------------------------------------------------
+
+
+def test_events_out_of_order_name_the_row_that_goes_back_not_a_repeated_one(tmp_path):
+    from mindeye_kit.recording.reader import read_events
+
+    folder = folder_with(tmp_path, events="timestamp [ns],name\n1000,a\n1500,b\n1500,c\n1200,d\n")
+    assert problems(folder) == [("events.csv", "error", 5, "timestamp [ns]",
+                                 "timestamp 1200 is before the one above it (1500); rows must be "
+                                 "in start order: sort the file by timestamp")]
+    log = ProblemLog(strict=False)
+    events = read_events(folder / "events.csv", log, sort=True)
+    assert [ev.name for ev in events] == ["a", "d", "b", "c"]
+    assert [(p.file, p.severity, p.line) for p in log.problems] == [
+        (str(folder / "events.csv"), "warning", 5)]

@@ -125,9 +125,9 @@ def test_the_per_minute_denominator_is_the_gaze_span_and_boxless_segments_are_co
     assert labels == {1: "cup", 2: "kettle"}
     assert segments == [(s.object_id, s.start_ns, s.end_ns) for s in intents]
     assert (minutes, boxless) == (1.5, 2)
-    for n in (1, 0):  # one sample spans no time, nor does none: no rate, and no division
+    for n, span in ((2, 0.25), (1, 0.0), (0, 0.0)):  # one sample spans no time, nor none
         few = Recording({}, GazeTable(t[:n], np.zeros(n), np.zeros(n), np.ones(n, bool)))
-        assert stream_context(few) == [{}, [], 0.0, 0]
+        assert stream_context(few) == [{}, [], span, 0]
 
 
 TENTH = S // 10
