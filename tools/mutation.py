@@ -9,6 +9,7 @@ run, removed after) and its own mutants folder under build/mutation/, and the sc
 printed (and with --json written) per module.
 
 Usage: .venv/bin/python tools/mutation.py [MODULE_KEY ...] [--json FILE] [--max-children N]
+                                          [--only FUNCTION ...]
        .venv/bin/python tools/mutation.py MODULE_KEY --survivors   (the diffs left alive)
 """
 
@@ -115,8 +116,12 @@ def _counts(key: str) -> dict:
             "score": round(killed / total, 3) if total else None, "survived": survivors}
 
 
-def run_module(key: str, max_children: int) -> dict:
-    _mutmut(key, "run", "--max-children", str(max_children))
+def run_module(key: str, max_children: int, only: list[str] = ()) -> dict:
+    """`only`: function names of the module (globs) whose mutants are run (again); the
+    others keep their verdicts. For a rerun after new tests, or a run cut short by time."""
+    dotted = MODULES[key][0].removesuffix(".py").replace("/", ".")
+    names = [f"{dotted}.x_{name}__mutmut_*" for name in only]
+    _mutmut(key, "run", "--max-children", str(max_children), *names)
     return _counts(key)
 
 
@@ -131,6 +136,8 @@ def main(argv=None) -> int:
     parser.add_argument("modules", nargs="*", help=f"any of: {', '.join(MODULES)} (default all)")
     parser.add_argument("--json", type=Path, help="write every module's counts and survivors here")
     parser.add_argument("--max-children", type=int, default=2)
+    parser.add_argument("--only", nargs="+", default=[], metavar="FUNCTION",
+                        help="run only the mutants of these functions (globs: 'read_*')")
     parser.add_argument("--survivors", action="store_true",
                         help="print the surviving mutants' diffs of modules already run")
     args = parser.parse_args(argv)
@@ -144,7 +151,7 @@ def main(argv=None) -> int:
         return 0
     report = {}
     for key in args.modules or list(MODULES):
-        report[key] = run_module(key, args.max_children)
+        report[key] = run_module(key, args.max_children, args.only)
         r = report[key]
         print(f"{key}: {r['killed']}/{r['total']} killed ({r['score']}); {r['counts']}",
               file=sys.stderr)
