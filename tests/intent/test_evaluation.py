@@ -399,3 +399,28 @@ def test_evaluate_defaults_and_its_progress_bar(tracks, capsys):
     names = [[tracks[i].recording_id for i in te] for _, _, te in kfold_splits(tracks, 2, 1)]
     assert [r["test_recordings"] for r in result["models"]["ratio"]["folds"]] == names
     assert capsys.readouterr().err == ""
+
+
+def test_the_times_reported_are_of_the_fit_and_the_run_to_their_precision(tracks):
+    """train_s is the fit's time in hundredths, wall_s the run's in tenths: each no more than
+    the time the call took (a sum of clock readings instead of a difference is hours)."""
+    import time
+
+    unit = FoldFit(0, "fold 1", (1, 2), (0,), "learner")
+    started = time.perf_counter()
+    row, _, _ = fit_and_score(bench(tracks, {"learner": Learner()}), unit)
+    took = time.perf_counter() - started
+    assert 0 <= row["train_s"] <= took + 0.01 and row["train_s"] == round(row["train_s"], 2)
+    started = time.perf_counter()
+    result, _ = evaluate(tracks, "kfold", ["learner"], spec=SPEC, folds=2,
+                         classifiers={"learner": Learner()}, progress=False)
+    took = time.perf_counter() - started
+    assert 0 <= result["wall_s"] <= took + 0.1 and result["wall_s"] == round(result["wall_s"], 1)
+
+
+def test_a_fold_without_test_recordings_scores_nothing(tracks):
+    row, labels, probs = fit_and_score(bench(tracks, {"ratio": Ratio()}),
+                                       FoldFit(0, "empty", (0, 1), (), "ratio"))
+    assert (row["windows"], row["positives"], row["segments"], row["test_recordings"]) == (
+        0, 0, 0, [])
+    assert labels.shape == probs.shape == (0,)

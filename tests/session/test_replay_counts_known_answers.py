@@ -155,3 +155,11 @@ def test_the_json_keeps_the_five_keys_and_writes_nan_as_null():
     assert doc == {"models": {"m": {"hit_rate": 0.25, "false_triggers_per_min": None,
                                     "lead_s_median": None, "segments": 4, "minutes": 2.5}},
                    "sweep": {"m": [[0.5, 0.25, 1.5], [0.9, None, 0.0]]}}
+
+
+def test_top1_at_an_end_on_a_sample_reads_that_samples_scores():
+    st = stream([(2, 0, 2)], t_s=(1, 2), scores=({1: .9, 2: .1}, {1: .2, 2: .8}))
+    assert count(st, []).top1 == 1  # the scores at 2 s, not those of the sample before
+    early_first = stream([(1, -5, -1), (2, 0, 2)], t_s=(1, 2),
+                         scores=({1: .9, 2: .1}, {1: .2, 2: .8}))
+    assert count(early_first, []).top1 == 1  # a segment before any score skips, not ends, it
