@@ -262,3 +262,9 @@ def test_events_out_of_order_name_the_row_that_goes_back_not_a_repeated_one(tmp_
     assert [ev.name for ev in events] == ["a", "d", "b", "c"]
     assert [(p.file, p.severity, p.line) for p in log.problems] == [
         (str(folder / "events.csv"), "warning", 5)]
+
+
+def test_a_gone_object_does_not_hide_another_rows_inverted_box(tmp_path):
+    folder = folder_with(tmp_path, objects=OBJECTS + "1000,1,cup,,,,\n1000,2,kettle,50,10,40,20\n")
+    assert only_problem(folder) == ("objects.csv", "error", 3, None,
+                                    "x max/y max is less than x min/y min; swap them")
