@@ -78,6 +78,6 @@ def run(quick: bool = False) -> dict:
         "intent_latency_ms_p95_wall": round(float(np.percentile(lat_wall, 95)), 3),
         "intent_model": f"mindeye-net, {which}",
         "loso_synthetic_s": {"not_run": "takes minutes; last measured 178 s wall on 2 cores "
-                                        "(2026-12-13, session 2), see docs/results.md",
+                                        "(2026-12-13), see docs/results.md",
                              "command": LOSO_COMMAND},
     }

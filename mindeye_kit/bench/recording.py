@@ -24,7 +24,7 @@ def _write_cloud_export(folder: Path, seconds: float) -> int:
     rng = np.random.default_rng(0)
     t = 1_650_316_509_598_345_895 + np.round(np.arange(n) * 1e9 / RATE_HZ).astype(np.int64)
     x = np.round(rng.uniform(0, SCENE_SIZE[0], n), 3)
-    y = np.round(rng.uniform(0, 1080, n), 3)
+    y = np.round(rng.uniform(0, SCENE_SIZE[1], n), 3)
     ids = (np.arange(n) // 60).astype(str).astype(object)
     ids[rng.random(n) > 0.8] = None
     fixation = pl.Series(ids.tolist(), dtype=pl.String)

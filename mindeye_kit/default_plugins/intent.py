@@ -9,6 +9,8 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field
 
 from mindeye_kit import hookimpl
+from mindeye_kit.intent import (DEFAULT_RATE_HZ, DEFAULT_WINDOW, DWELL_RATIO_ON,
+                                DWELL_THRESHOLD_S, NEAREST_SCALE)
 
 
 class NetOptions(BaseModel):
@@ -20,10 +22,11 @@ class NetOptions(BaseModel):
 
 class DwellOptions(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    threshold_s: float = Field(0.5, gt=0, description="dwell time that means intent")
-    ratio_on: float = Field(1.0, gt=0, description="ratio at or above which gaze is on the object")
-    feature_rate_hz: float = Field(30.0, gt=0)
-    window: int = Field(30, ge=2)
+    threshold_s: float = Field(DWELL_THRESHOLD_S, gt=0, description="dwell time that means intent")
+    ratio_on: float = Field(DWELL_RATIO_ON, gt=0,
+                            description="ratio at or above which gaze is on the object")
+    feature_rate_hz: float = Field(DEFAULT_RATE_HZ, gt=0)
+    window: int = Field(DEFAULT_WINDOW, ge=2)
 
 
 def _checkpoint_path(model: str, checkpoint: str | None) -> Path:
@@ -33,15 +36,16 @@ def _checkpoint_path(model: str, checkpoint: str | None) -> Path:
 
 
 def _net_factory(model: str, description: str):
-    def factory(checkpoint: str | None = None, threads: int | None = None):
+    def factory(**options):
         from mindeye_kit.intent.checkpoint import load_classifier
 
-        return load_classifier(_checkpoint_path(model, checkpoint), model, threads=threads)
+        o = NetOptions(**options)
+        return load_classifier(_checkpoint_path(model, o.checkpoint), model, threads=o.threads)
 
-    def doctor(checkpoint: str | None = None, threads: int | None = None) -> list[str]:
+    def doctor(**options) -> list[str]:
         from mindeye_kit.intent.checkpoint import how_to_make
 
-        path = _checkpoint_path(model, checkpoint)
+        path = _checkpoint_path(model, NetOptions(**options).checkpoint)
         if not path.is_file():
             return [f"{model}: no checkpoint at {path}; {how_to_make(model, path)}"]
         return []
@@ -59,14 +63,14 @@ mindeye_net = _net_factory(
 midas_net = _net_factory("midas-net", "Midas-Net baseline: bidirectional LSTM over the same windows")
 
 
-def dwell(threshold_s: float = 0.5, ratio_on: float = 1.0, feature_rate_hz: float = 30.0,
-          window: int = 30):
+def dwell(**options):
     """Dwell/fixation baseline (Shafti et al. 2019): intent when gaze dwells past a threshold."""
     from mindeye_kit.gaze.windows import WindowSpec
     from mindeye_kit.intent.dwell import DwellClassifier
 
-    clf = DwellClassifier(threshold_s, ratio_on, feature_rate_hz, window)
-    clf.spec = WindowSpec(rate_hz=feature_rate_hz, window=window)
+    o = DwellOptions(**options)
+    clf = DwellClassifier(o.threshold_s, o.ratio_on, o.feature_rate_hz, o.window)
+    clf.spec = WindowSpec(rate_hz=o.feature_rate_hz, window=o.window)
     return clf
 
 
@@ -75,17 +79,19 @@ dwell.Options = DwellOptions
 
 class NearestOptions(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    scale: float = Field(0.05, gt=0, description="distance (over the scene diagonal) at which "
-                                                 "p falls to 1/e")
-    feature_rate_hz: float = Field(30.0, gt=0)
-    window: int = Field(30, ge=2, description="samples of the median gaze (30 at 30 Hz: 1 s)")
+    scale: float = Field(NEAREST_SCALE, gt=0, description="distance (over the scene diagonal) "
+                                                          "at which p falls to 1/e")
+    feature_rate_hz: float = Field(DEFAULT_RATE_HZ, gt=0)
+    window: int = Field(DEFAULT_WINDOW, ge=2,
+                        description="samples of the median gaze (30 at 30 Hz: 1 s)")
 
 
-def nearest(scale: float = 0.05, feature_rate_hz: float = 30.0, window: int = 30):
+def nearest(**options):
     """Baseline: the object nearest the median gaze of the last second (no training)."""
     from mindeye_kit.intent.nearest import NearestClassifier
 
-    return NearestClassifier(scale, feature_rate_hz, window)
+    o = NearestOptions(**options)
+    return NearestClassifier(o.scale, o.feature_rate_hz, o.window)
 
 
 nearest.Options = NearestOptions

@@ -17,11 +17,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..gaze.features import RATIO_MAX
-from . import DEFAULT_RATE_HZ, DEFAULT_WINDOW
+from . import DEFAULT_RATE_HZ, DEFAULT_WINDOW, DWELL_RATIO_ON, DWELL_THRESHOLD_S
 
 
 class DwellClassifier:
-    def __init__(self, threshold_s: float = 0.5, ratio_on: float = 1.0,
+    def __init__(self, threshold_s: float = DWELL_THRESHOLD_S, ratio_on: float = DWELL_RATIO_ON,
                  feature_rate_hz: float = DEFAULT_RATE_HZ, window: int = DEFAULT_WINDOW):
         if threshold_s <= 0:
             raise ValueError(f"dwell threshold_s must be > 0, got {threshold_s}")

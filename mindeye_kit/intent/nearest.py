@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..gaze.windows import WindowSpec
-from . import DEFAULT_RATE_HZ, DEFAULT_WINDOW
+from . import DEFAULT_RATE_HZ, DEFAULT_WINDOW, NEAREST_SCALE
 
 OFFSET_COLUMNS = (3, 4)  # of "paper+offset": (gx - cx) / W, (gy - cy) / H
 RATIO_COLUMN = 2  # > 0 exactly where the row has gaze ("no gaze" rows are all zeros)
@@ -33,7 +33,7 @@ class NearestClassifier:
 
     features = "paper+offset"
 
-    def __init__(self, scale: float = 0.05, feature_rate_hz: float = DEFAULT_RATE_HZ,
+    def __init__(self, scale: float = NEAREST_SCALE, feature_rate_hz: float = DEFAULT_RATE_HZ,
                  window: int = DEFAULT_WINDOW):
         if scale <= 0:
             raise ValueError(f"nearest scale must be > 0, got {scale}")

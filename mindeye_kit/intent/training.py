@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..gaze.windows import RecordingTracks, WindowSet, WindowSpec, sliding_windows
+from . import DWELL_RATIO_ON, DWELL_THRESHOLD_S
 from .checkpoint import Checkpoint, build_network, classifier_from_checkpoint
 
 
@@ -61,7 +62,7 @@ def default_model_config(model: str, spec: WindowSpec) -> dict[str, Any]:
     elif model == "midas-net":
         from .midas_net import DEFAULT_CONFIG
     else:
-        return {"threshold_s": 0.5, "ratio_on": 1.0}
+        return {"threshold_s": DWELL_THRESHOLD_S, "ratio_on": DWELL_RATIO_ON}
     return {**DEFAULT_CONFIG, "window": spec.window, "in_features": spec.channels}
 
 
@@ -149,7 +150,7 @@ def train(model: str, tracks: list[RecordingTracks], spec: WindowSpec,
         from .dwell import DwellClassifier
 
         clf = DwellClassifier(feature_rate_hz=spec.rate_hz, window=spec.window,
-                              ratio_on=config.get("ratio_on", 1.0))
+                              ratio_on=config.get("ratio_on", DWELL_RATIO_ON))
         metrics = clf.fit(train_ws.windows, train_ws.labels,
                           weights=_prior_weights(train_ws.labels, full_rate))
         return Checkpoint("dwell", clf.config(), spec, {}, metrics, None, trained_on)

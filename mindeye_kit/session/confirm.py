@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections import deque
 from typing import Sequence
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from ..protocols import ShowsPrompt
 from ..types import SCENE_SIZE, Answer, ConfirmDisplay, GazeSample, KeyPress
@@ -45,12 +45,9 @@ class GazeZonesConfirmer:
         max_gap_s: float = Field(0.5, ge=0, le=5, description="longest blink that keeps a dwell")
 
     def __init__(self, **options):
-        o = self.Options(**options)
-        self.dwell_ns = int(o.dwell_s * 1e9)
-        self.top_fraction = o.top_fraction
-        self.bottom_fraction = o.bottom_fraction
-        self.agreement = o.agreement
-        self.max_gap_ns = int(o.max_gap_s * 1e9)
+        o = self.options = self.Options(**options)
+        # in the gaze's nanoseconds, once: feed() runs at the tracker's rate
+        self._dwell_ns, self._max_gap_ns = int(o.dwell_s * 1e9), int(o.max_gap_s * 1e9)
         self._height = SCENE_SIZE[1]  # until begin() gives the scene's
         self._begin_ns = 0
         self._window: deque[tuple[int, str]] = deque()
@@ -62,12 +59,13 @@ class GazeZonesConfirmer:
         is measured up from the bottom edge: h * (1 - 1/3) is 320.00000000000006 for a 480 px
         scene, which left the row at 320 px out of the band."""
         h = float(height or self._height)
-        return h * self.top_fraction, h - h * self.bottom_fraction
+        return h * self.options.top_fraction, h - h * self.options.bottom_fraction
 
     @property
     def display(self) -> ConfirmDisplay:
-        return ConfirmDisplay(agree_band=(1.0 - self.bottom_fraction, 1.0),
-                              reject_band=(0.0, self.top_fraction))
+        o = self.options
+        return ConfirmDisplay(agree_band=(1.0 - o.bottom_fraction, 1.0),
+                              reject_band=(0.0, o.top_fraction))
 
     def band_of(self, y: float) -> str:
         top_end, bottom_start = self.bands()
@@ -89,22 +87,22 @@ class GazeZonesConfirmer:
             return None
         t = event.t_ns
         if not event.valid:
-            if self._last_valid_ns is not None and t - self._last_valid_ns > self.max_gap_ns:
+            if self._last_valid_ns is not None and t - self._last_valid_ns > self._max_gap_ns:
                 self._restart()
             return None
-        if self._last_valid_ns is not None and t - self._last_valid_ns > self.max_gap_ns:
+        if self._last_valid_ns is not None and t - self._last_valid_ns > self._max_gap_ns:
             self._restart()
         self._last_valid_ns = t
         if self._covered_since is None:
             self._covered_since = t
         self._window.append((t, self.band_of(event.y)))
-        while self._window and self._window[0][0] < t - self.dwell_ns:
+        while self._window and self._window[0][0] < t - self._dwell_ns:
             self._window.popleft()
-        if t - self._covered_since < self.dwell_ns:
+        if t - self._covered_since < self._dwell_ns:
             return None
         n = len(self._window)
         for band, answer in ((AGREE_BAND, Answer.AGREE), (REJECT_BAND, Answer.REJECT)):
-            if sum(1 for _, b in self._window if b == band) >= self.agreement * n:
+            if sum(1 for _, b in self._window if b == band) >= self.options.agreement * n:
                 return answer
         return None
 
@@ -124,16 +122,20 @@ class KeysConfirmer:
         agree_keys: list[str] = Field(default_factory=lambda: ["y"])
         reject_keys: list[str] = Field(default_factory=lambda: ["n"])
 
+        @field_validator("agree_keys", "reject_keys")
+        @classmethod
+        def _case_insensitive(cls, keys: list[str]) -> list[str]:
+            """Lower case, each once, sorted: what feed() compares and the prompt shows."""
+            return sorted({k.lower() for k in keys})
+
     def __init__(self, **options):
-        o = self.Options(**options)
-        self.agree = {k.lower() for k in o.agree_keys}
-        self.reject = {k.lower() for k in o.reject_keys}
+        self.options = self.Options(**options)
         self._begin_ns = 0
 
     @property
     def display(self) -> ConfirmDisplay:
-        return ConfirmDisplay(agree_keys=tuple(sorted(self.agree)),
-                              reject_keys=tuple(sorted(self.reject)))
+        return ConfirmDisplay(agree_keys=tuple(self.options.agree_keys),
+                              reject_keys=tuple(self.options.reject_keys))
 
     def begin(self, t_ns: int, scene_size: tuple[int, int]) -> None:
         self._begin_ns = int(t_ns)
@@ -142,9 +144,9 @@ class KeysConfirmer:
         if not isinstance(event, KeyPress) or event.t_ns < self._begin_ns:
             return None
         key = event.key.lower()
-        if key in self.agree:
+        if key in self.options.agree_keys:
             return Answer.AGREE
-        if key in self.reject:
+        if key in self.options.reject_keys:
             return Answer.REJECT
         return None
 

@@ -3,7 +3,7 @@ and when the gaze reaches the object before the action, each as a two-sample
 Kolmogorov-Smirnov distance between the synthetic dataset and real recordings.
 
 Why: where a recipe works on the simulator and not on real gaze, the simulator is what is
-wrong (issue #14). Each measure is computed by one function, with the same rule, on both:
+wrong. Each measure is computed by one function, with the same rule, on both:
 
 - **Fixation durations** (s): the synthetic generator's true fixations (fixations.csv)
   against the hand-coded fixations of the Lund 2013 image-viewing trials (coder RA; free

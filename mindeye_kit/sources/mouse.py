@@ -24,6 +24,8 @@ from ..types import SCENE_SIZE, GazeEvent, GazeSample, SceneFrame, SourceStatus
 
 log = logging.getLogger(__name__)
 
+BLINK_HOLD_S = 0.25  # eye closed per key press; a held key's auto-repeat keeps it closed
+
 
 class MousePointer:
     """Where the pointer is, in scene pixels (None = off the image), and whether a blink is held.
@@ -45,7 +47,7 @@ class MousePointer:
         with self._lock:
             self._xy = None
 
-    def blink(self, hold_s: float = 0.25) -> None:
+    def blink(self, hold_s: float = BLINK_HOLD_S) -> None:
         """Close the eye from now for `hold_s` (each auto-repeat of a held key extends it)."""
         with self._lock:
             self._blink_until = max(self._blink_until, self._clock() + hold_s)
@@ -75,7 +77,8 @@ class MouseGazeSource:
         noise_px: float = Field(0.0, ge=0, description="std of Gaussian tracker-like jitter (px)")
         scene_width: int = Field(SCENE_SIZE[0], gt=0)
         scene_height: int = Field(SCENE_SIZE[1], gt=0)
-        blink_hold_s: float = Field(0.25, gt=0, description="eye closed this long per key press")
+        blink_hold_s: float = Field(BLINK_HOLD_S, gt=0,
+                                    description="eye closed this long per key press")
         seed: int = 0
         realtime: bool = Field(True, description="pace samples on the wall clock")
         max_render_share: float = Field(

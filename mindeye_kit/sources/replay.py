@@ -83,17 +83,13 @@ class ReplaySource:
             return value
 
     def __init__(self, *, recording: Recording | None = None, **options):
-        o = self.Options(**options)
+        o = self.options = self.Options(**options)
         if recording is None:
             from ..recording import read_recording
 
             recording = read_recording(Path(o.path))
         self.recording = recording
         self.where = str(recording.path or o.path or recording.recording_id or "recording")
-        self.speed: float | None = None if o.speed == "max" else float(o.speed)
-        self.frame_rate_hz = float(o.frame_rate_hz)
-        self.eye_events = o.eye_events
-        self.outages = [(float(a), None if b is None else float(b)) for a, b in o.outages]
         self.scene_size: tuple[int, int] = recording.scene_size
         _require_valid_gaze(recording, self.where)
         self.frames_mode = _resolve_frames_mode(o.frames, recording, self.where)
@@ -122,10 +118,10 @@ class ReplaySource:
         sources = [self._gaze_events()]
         if frame_times is not None:
             sources.append(self._frame_events(frame_times))
-        if self.eye_events:
+        if self.options.eye_events:
             sources.append(self._eye_events())
-        pacer = _Pacer(self.speed, t_first, self._closed)
-        outages = _Outages(self.outages, t_first)
+        pacer = _Pacer(self._speed(), t_first, self._closed)
+        outages = _Outages(self.options.outages, t_first)
         t_last = t_first
         for t_ns, order, event in heapq.merge(*sources, key=lambda item: (item[0], item[1])):
             lag = pacer.wait_until(t_ns)
@@ -161,10 +157,15 @@ class ReplaySource:
 
     # --- parts -------------------------------------------------------------------------
 
+    def _speed(self) -> float | None:
+        """Times real speed, or None: as fast as possible (`speed = "max"`)."""
+        return None if self.options.speed == "max" else float(self.options.speed)
+
     def _describe(self) -> str:
         rec = self.recording
         duration = (int(rec.gaze.t_ns[-1]) - int(rec.gaze.t_ns[0])) / 1e9
-        pace = "as fast as possible" if self.speed is None else f"at {self.speed:g}x"
+        speed = self._speed()
+        pace = "as fast as possible" if speed is None else f"at {speed:g}x"
         return (f"replaying {self.where}: {len(rec.gaze)} gaze samples over {duration:.1f} s, "
                 f"{self.frames_mode} scene frames, {pace}")
 
@@ -192,7 +193,7 @@ class ReplaySource:
         rec = self.recording
         if rec.world_t_ns is not None and len(rec.world_t_ns):
             return np.asarray(rec.world_t_ns, dtype=np.int64)
-        rate = self.frame_rate_hz
+        rate = self.options.frame_rate_hz
         if self.frames_mode == "video":  # no world timestamps: the video's own frame rate
             rate = _video_fps(rec.video_path) or rate
         step = int(round(1e9 / rate))

@@ -28,12 +28,11 @@ class EspeakVoice:
         play: bool = Field(True, description="play through the speaker when one exists")
 
     def __init__(self, **options):
-        o = self.Options(**options)
+        self.options = self.Options(**options)
         self.binary = espeak_binary()
         if self.binary is None:
             raise PluginError("voice 'espeak': espeak-ng is not installed; install it "
                               "(`apt-get install espeak-ng`) or use voice 'piper'")
-        self.voice, self.speed, self.play = o.voice, o.speed, o.play
 
     @classmethod
     def doctor(cls, **options) -> list[str]:
@@ -42,9 +41,10 @@ class EspeakVoice:
         return []
 
     def synthesize(self, text: str) -> tuple[np.ndarray, int]:
+        o = self.options
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "out.wav"
-            done = subprocess.run([self.binary, "-v", self.voice, "-s", str(self.speed),
+            done = subprocess.run([self.binary, "-v", o.voice, "-s", str(o.speed),
                                    "-w", str(path), text], capture_output=True, timeout=30)
             if done.returncode != 0:
                 raise PluginError(f"voice 'espeak': espeak-ng failed: "
@@ -56,6 +56,7 @@ class EspeakVoice:
 
     def say(self, text: str, *, out_dir: Path | None = None) -> Speech:
         audio, rate = self.synthesize(text)
-        played, wav, problem = play_or_save(audio, rate, text, out_dir=out_dir, play=self.play)
+        played, wav, problem = play_or_save(audio, rate, text, out_dir=out_dir,
+                                            play=self.options.play)
         self.last_problem = problem
         return Speech(text=text, played=played, wav_path=wav, duration_s=len(audio) / rate)

@@ -37,7 +37,7 @@ class PiperVoice:
         length_scale: float = Field(1.0, gt=0.2, le=5.0, description="speaking slowness")
 
     def __init__(self, **options):
-        o = self.Options(**options)
+        o = self.options = self.Options(**options)
         if o.model is None:
             files = bundled_voice_files()
             if files is None:
@@ -50,8 +50,6 @@ class PiperVoice:
             if not self.model_path.is_file() or not self.config_path.is_file():
                 raise PluginError(f"voice 'piper': {self.model_path} (and its .json) not found; "
                                   "fix [plugins.piper] model")
-        self.play = o.play
-        self.length_scale = o.length_scale
         self._voice = None
         self._lock = threading.Lock()
 
@@ -80,7 +78,7 @@ class PiperVoice:
         with self._lock:
             voice = self._load()
             chunks = list(voice.synthesize(text, syn_config=SynthesisConfig(
-                length_scale=self.length_scale)))
+                length_scale=self.options.length_scale)))
         if not chunks:
             return np.zeros(0, np.int16), int(voice.config.sample_rate)
         audio = np.concatenate([c.audio_int16_array for c in chunks])
@@ -88,7 +86,8 @@ class PiperVoice:
 
     def say(self, text: str, *, out_dir: Path | None = None) -> Speech:
         audio, rate = self.synthesize(text)
-        played, wav, problem = play_or_save(audio, rate, text, out_dir=out_dir, play=self.play)
+        played, wav, problem = play_or_save(audio, rate, text, out_dir=out_dir,
+                                            play=self.options.play)
         speech = Speech(text=text, played=played, wav_path=wav,
                         duration_s=len(audio) / float(rate) if rate else 0.0)
         self.last_problem = problem

@@ -18,6 +18,7 @@ from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import Footer, RichLog
 
+from ...sources.mouse import BLINK_HOLD_S, shared_pointer
 from ...types import (
     INTENT_THRESHOLD,
     SCENE_SIZE,
@@ -63,7 +64,8 @@ class LiveScreen(Screen):
     ]
 
     def __init__(self, session_factory: Callable[[], Any] | None = None, *,
-                 display: ConfirmDisplay | None = None, mouse_gaze: bool = False, blink_hold_s: float = 0.25,
+                 display: ConfirmDisplay | None = None, mouse_gaze: bool = False,
+                 blink_hold_s: float = BLINK_HOLD_S,
                  threshold: float = INTENT_THRESHOLD, scene_size: tuple[int, int] = SCENE_SIZE,
                  autostart: bool = True, name: str | None = None):
         super().__init__(name=name)
@@ -111,8 +113,6 @@ class LiveScreen(Screen):
 
     def on_mount(self) -> None:
         if self.mouse_gaze:
-            from ...sources.mouse import shared_pointer
-
             self._pointer = shared_pointer()
         self.set_interval(1 / REDRAW_HZ, self.redraw)
         self.query_one("#log", RichLog).border_title = "log"

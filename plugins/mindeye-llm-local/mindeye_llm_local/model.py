@@ -44,11 +44,9 @@ class SmolLM2:
                                     description="torch CPU threads (process-wide); null = torch's")
 
     def __init__(self, **options):
-        o = self.Options(**options)
-        self.gguf_path = o.gguf_path
+        o = self.options = self.Options(**options)
         self.cache_root = (Path(o.cache_dir).expanduser() if o.cache_dir
                            else files.default_cache_root())
-        self.threads = o.threads
         self._model = None
         self._tokenizer = None
         self._lock = threading.Lock()
@@ -78,7 +76,7 @@ class SmolLM2:
 
     @property
     def cache_path(self) -> Path:
-        gguf = files.resolve_gguf(self.gguf_path)
+        gguf = files.resolve_gguf(self.options.gguf_path)
         return files.cache_dir_for(self.cache_root, files.gguf_identity(gguf))
 
     def load(self) -> "SmolLM2":
@@ -91,10 +89,10 @@ class SmolLM2:
         import torch
 
         started = time.perf_counter()
-        if self.threads:
-            torch.set_num_threads(self.threads)
+        if self.options.threads:
+            torch.set_num_threads(self.options.threads)
         _quiet_transformers()
-        gguf = files.resolve_gguf(self.gguf_path)
+        gguf = files.resolve_gguf(self.options.gguf_path)
         identity = files.gguf_identity(gguf)
         target = files.cache_dir_for(self.cache_root, identity)
         problem = files.cache_problem(target, identity)

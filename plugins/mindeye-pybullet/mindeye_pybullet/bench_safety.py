@@ -1,9 +1,9 @@
 """`mindeye bench --only safety`: how fast the eyes stop the simulated Panda mid-motion.
 
 Each trial starts a grasp; a 120 Hz gaze stream in real time looks at the scene's middle,
-then, at a random moment of the motion, at the reject band (the 0.5 s dwell, opt-in since
-session 6; what follows the gesture is the same for the default, eyes closed for 1.5 s, which
-would outlast most grasps). The session's own path is
+then, at a random moment of the motion, at the reject band (the opt-in 0.5 s dwell; what
+follows the gesture is the same for the default, eyes closed for 1.5 s, which would outlast
+most grasps). The session's own path is
 followed: samples are drained every 20 ms (as Session._call does while a robot step runs),
 fed to GazeStop, and its stop calls robot.stop(). The latency runs from the sample that
 completed the dwell to the arm at rest: the skill's control loop has returned and, holding
@@ -20,7 +20,7 @@ import threading
 import time
 
 from mindeye_kit.session.gaze_stop import GazeStop, GazeStopSettings
-from mindeye_kit.types import GazeSample, PlanStep
+from mindeye_kit.types import SCENE_SIZE, GazeSample, PlanStep
 
 RATE_HZ = 120
 DRAIN_S = 0.02
@@ -60,7 +60,7 @@ def _trial(robot, rng: random.Random) -> float | None:
         robot.execute(PlanStep("grasp", {"object": "cup"}))), daemon=True)
     samples: queue.Queue = queue.Queue()
     done = threading.Event()
-    stop = GazeStop(GazeStopSettings(dwell_s=0.5), scene_height=1080)
+    stop = GazeStop(GazeStopSettings(dwell_s=0.5), scene_height=SCENE_SIZE[1])
     worker.start()
     look_up_at = time.monotonic() + rng.uniform(0.2, 1.0)
     gaze = threading.Thread(target=_gaze, args=(samples, look_up_at, done), daemon=True)

@@ -85,7 +85,7 @@ def opencv_problems() -> list[str]:
 def default_threads() -> int:
     """One fewer than the cores (at least 1): in a session the detector runs in its own worker
     while the session thread carries boxes and scores gaze; measured on 2 cores, one OpenCV
-    thread gave more frames their boxes, sooner, than two (docs/results.md, session 5)."""
+    thread gave more frames their boxes, sooner, than two (docs/results.md)."""
     return max(1, (os.cpu_count() or 1) - 1)
 
 

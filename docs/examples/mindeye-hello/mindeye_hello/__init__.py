@@ -13,10 +13,10 @@ class PrintVoice:
         prefix: str = "[voice]"
 
     def __init__(self, **options):
-        self.prefix = self.Options(**options).prefix  # the defaults live in Options only
+        self.options = self.Options(**options)  # the defaults live in Options only
 
     def say(self, text, *, out_dir=None):
-        print(f"{self.prefix} {text}")
+        print(f"{self.options.prefix} {text}")
         return Speech(text=text, played=True)
 
 
