@@ -29,13 +29,10 @@ def diagnose(loaded) -> list[tuple[str, str, str]]:
         except MindeyeError as exc:
             rows.append(("fail", what, str(exc)))
             continue
-        check = getattr(reg.factory, "doctor", None)
-        problems = []
-        if callable(check):
-            try:
-                problems = list(check(**options))
-            except Exception as exc:  # noqa: BLE001
-                problems = [f"its self-check raised {type(exc).__name__}: {exc}"]
+        try:
+            problems = reg.self_check(options)
+        except Exception as exc:  # noqa: BLE001 - a broken self-check is one failed row
+            problems = [f"its self-check raised {type(exc).__name__}: {exc}"]
         if problems:
             rows.extend(("fail", what, p) for p in problems)
         else:

@@ -26,6 +26,7 @@ from pydantic import ValidationError
 from . import hookspecs
 from .config import describe_validation_error
 from .errors import ConfigError, MindeyeError, PluginError
+from .protocols import HasOptions, SelfChecks
 
 ENTRY_POINT_GROUP = "mindeye_kit"
 CORE_DISTRIBUTION = "mindeye-kit"
@@ -54,7 +55,11 @@ class Registration:
 
     @property
     def options_model(self):
-        return getattr(self.factory, "Options", None)
+        return self.factory.Options if isinstance(self.factory, HasOptions) else None
+
+    def self_check(self, options: dict[str, Any]) -> list[str]:
+        """The factory's own `doctor(**options)` problems; none when it has no doctor."""
+        return list(self.factory.doctor(**options)) if isinstance(self.factory, SelfChecks) else []
 
 
 @dataclass

@@ -2,9 +2,10 @@
 no base class, only these methods. `docs/plugin-hooks.md` explains each with an example.
 
 Optional abilities are declared, never guessed: each is a small `runtime_checkable` protocol
-below (`ScoresText`, `Tracks`, `ChecksVocabulary`, `DetectsInstantly`, `AttachesToWorld`,
-`HasWorld`, `ResetsTrial`, `HearsSessionEvents`, `ShowsPrompt`, `Trainable`), checked once
-with `isinstance` where the core decides what to do.
+below (`ScoresText`, `LoadsAhead`, `Tracks`, `ChecksVocabulary`, `DetectsInstantly`,
+`AttachesToWorld`, `HasWorld`, `ResetsTrial`, `HearsSessionEvents`, `ShowsPrompt`,
+`Trainable`, `HasWindowSpec`, `MeasuresInPixels`; for a factory `HasOptions` and
+`SelfChecks`), checked once with `isinstance` where the core decides what to do.
 
 A registered factory is called with the plugin's validated options as keyword arguments and
 returns an object satisfying the protocol of its kind. A factory may carry `Options`, a
@@ -16,7 +17,7 @@ each with what to do, found without loading heavy models.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Callable, Iterator, Protocol, Sequence, runtime_checkable
+from typing import TYPE_CHECKING, Callable, Iterator, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
@@ -40,6 +41,9 @@ from .types import (
     StepResult,
     TrackedObject,
 )
+
+if TYPE_CHECKING:
+    from .gaze.windows import WindowSpec
 
 
 @runtime_checkable
@@ -192,6 +196,14 @@ class ScoresText(Protocol):
 
 
 @runtime_checkable
+class LoadsAhead(Protocol):
+    """An LLM that can load its model before the first call (`mindeye llm` does, so the
+    latency it reports is the inference, not the one-time load)."""
+
+    def load(self) -> object: ...
+
+
+@runtime_checkable
 class Tracks(Protocol):
     """A detector with its own tracker (yolo-world's ByteTrack): the core then uses its ids
     instead of tracking `detect`'s boxes itself."""
@@ -264,3 +276,36 @@ class Trainable(Protocol):
 
     def fit(self, windows: np.ndarray, labels: np.ndarray) -> None:
         """windows (n, window, channels) float32, labels (n,) 0/1."""
+
+
+@runtime_checkable
+class HasWindowSpec(Protocol):
+    """An intent classifier that says which windows it reads (`gaze.windows.WindowSpec`: its
+    rate, length and feature set, "paper+offset" for 6 channels); without one it gets the
+    paper's 3 channels at its `feature_rate_hz` and `window`."""
+
+    spec: WindowSpec
+
+
+@runtime_checkable
+class MeasuresInPixels(Protocol):
+    """An intent classifier that needs the scene's size in pixels (the nearest baseline's
+    distances): the core sets `scene_size` before it scores."""
+
+    scene_size: tuple[int, int] | None
+
+
+@runtime_checkable
+class HasOptions(Protocol):
+    """A plugin factory with `Options`, a pydantic model (extra keys forbidden) that the
+    config section is validated against before the factory is called."""
+
+    Options: type
+
+
+@runtime_checkable
+class SelfChecks(Protocol):
+    """A plugin factory with `doctor(**options) -> list[str]`: the problems `mindeye doctor`
+    reports (each with what to do), found without loading heavy models."""
+
+    def doctor(self, **options) -> list[str]: ...

@@ -64,8 +64,7 @@ def _fall_back_where_missing(loaded_config, echo=click.echo) -> None:
     except MindeyeError:
         problems = [f"no intent classifier named {cfg.intent.name!r} is installed"]
     else:
-        doctor = getattr(reg.factory, "doctor", None)
-        problems = doctor(**cfg.plugin_options(cfg.intent.name)) if callable(doctor) else []
+        problems = reg.self_check(cfg.plugin_options(cfg.intent.name))
     if problems and cfg.intent.name != "dwell":
         echo(f"note: {problems[0]}")
         echo(f"note: the demo uses the 'dwell' baseline (Shafti et al. 2019) instead of "

@@ -38,13 +38,14 @@ def clean_labels(raw: list[str], where: str) -> list[str]:
 def _make_llm(name: str | None):
     from ..config import load_effective_config
     from ..plugins import get_host
+    from ..protocols import LoadsAhead
 
     loaded = load_effective_config()
     config = loaded.config
     get_host().check_plugin_sections(config, where=str(loaded.path or "config"))
     name = name or config.llm.name
     llm = get_host().create("llm", name, config.plugin_options(name), where=f"[plugins.{name}]")
-    if callable(getattr(llm, "load", None)):
+    if isinstance(llm, LoadsAhead):
         llm.load()  # so latency_s is the inference, not the one-time model load
     return llm
 
@@ -183,6 +184,7 @@ def explain(objects: str, llm_name: str | None, no_llm_roles: bool, as_json: boo
     from ..reasoning import InferenceResult, gaze_order_labels, infer_intentions
     from ..reasoning.affordances import propose
     from ..reasoning.inference import label_roles, pick_diverse
+    from ..protocols import ScoresText
 
     labels = gaze_order_labels(_labels(objects))
     if not labels:
@@ -190,7 +192,7 @@ def explain(objects: str, llm_name: str | None, no_llm_roles: bool, as_json: boo
                            '--objects "kettle,cup"')
     knowledge = _knowledge()
     llm = _make_llm(llm_name)
-    if callable(getattr(llm, "score", None)):
+    if isinstance(llm, ScoresText):
         result = infer_intentions(llm, labels, method="score", knowledge=knowledge,
                                   llm_roles=not no_llm_roles)
     else:  # a chat LLM writes its own intentions; show what the knowledge alone proposes

@@ -26,9 +26,24 @@ import numpy as np
 
 from ..gaze.windows import (NS, WindowSpec, features_at, grid_time, rank_candidates,
                             window_mean_ratio)
+from ..protocols import HasWindowSpec, MeasuresInPixels
 from ..types import SCENE_SIZE, GazeSample, TrackedObject
 
 DEFAULT_SCENE_SIZE = SCENE_SIZE
+
+
+def spec_of(classifier) -> WindowSpec:
+    """The windows `classifier` reads: its own spec, else the paper's features at its
+    `feature_rate_hz` and `window`."""
+    if isinstance(classifier, HasWindowSpec) and classifier.spec is not None:
+        return classifier.spec
+    return WindowSpec(rate_hz=float(classifier.feature_rate_hz), window=int(classifier.window))
+
+
+def tell_scene_size(classifier, scene_size: tuple[int, int]) -> None:
+    """Give a classifier that measures in pixels (nearest) the scene's size."""
+    if isinstance(classifier, MeasuresInPixels):
+        classifier.scene_size = tuple(scene_size)
 
 
 @dataclass
@@ -57,11 +72,9 @@ class OnlineIntentScorer:
     def __init__(self, classifier, *, scene_size: tuple[int, int] = DEFAULT_SCENE_SIZE,
                  spec: WindowSpec | None = None):
         self.classifier = classifier
-        self.spec = spec or getattr(classifier, "spec", None) or WindowSpec(
-            rate_hz=float(classifier.feature_rate_hz), window=int(classifier.window))
+        self.spec = spec or spec_of(classifier)
         self.scene_size = tuple(scene_size)
-        if hasattr(classifier, "scene_size"):  # a classifier that measures in pixels (nearest)
-            classifier.scene_size = self.scene_size
+        tell_scene_size(classifier, self.scene_size)
         self._objects: dict[int, _ObjectState] = {}
         self._t0: int | None = None
         self._k = 0

@@ -116,7 +116,7 @@ def role_guesser(llm, knowledge: Knowledge):
 def label_roles(labels: Sequence[str], knowledge: Knowledge, llm=None) -> list[RoleAssignment]:
     """Roles of each label: knowledge, then composition, then (a scoring `llm`) its guesses."""
     out = [assign_roles(knowledge, label) for label in labels]
-    if llm is not None and callable(getattr(llm, "score", None)):
+    if isinstance(llm, ScoresText):
         guesser = role_guesser(llm, knowledge)
         out = [guesser.refine(a) for a in out]
     return out

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import MindeyeError
-from ..intent.online import OnlineIntentScorer
+from ..intent.online import OnlineIntentScorer, spec_of, tell_scene_size
 from ..types import GazeSample, Recording, TrackedObject
 from .trigger import IntentTrigger
 
@@ -121,13 +121,6 @@ class _WindowCollector:
         return placeholders
 
 
-def _spec_of(classifier):
-    from ..gaze.windows import WindowSpec
-
-    return getattr(classifier, "spec", None) or WindowSpec(
-        rate_hz=float(classifier.feature_rate_hz), window=int(classifier.window))
-
-
 def score_recording(rec: Recording, classifier) -> ScoreStream:
     """Replays `rec` through a fresh OnlineIntentScorer (as a session's observing does)."""
     return score_recording_all(rec, {"_": classifier})["_"]
@@ -138,7 +131,7 @@ def score_recording_all(rec: Recording, classifiers: dict) -> dict[str, ScoreStr
     pass's windows in one batch (the same scores as calling it sample by sample)."""
     by_spec: dict = {}
     for name, clf in classifiers.items():
-        by_spec.setdefault(_spec_of(clf), []).append(name)
+        by_spec.setdefault(spec_of(clf), []).append(name)
     streams = {}
     for spec, names in by_spec.items():
         replayed = online_windows(rec, spec)
@@ -161,8 +154,7 @@ class OnlineWindows:
 
     def stream(self, classifier, transform=None) -> ScoreStream:
         """The ScoreStream `classifier` gives on this pass (`transform` maps its scores)."""
-        if hasattr(classifier, "scene_size"):  # as OnlineIntentScorer does (nearest: px)
-            classifier.scene_size = tuple(self.rec.scene_size)
+        tell_scene_size(classifier, self.rec.scene_size)  # as OnlineIntentScorer does
         if self._scored is not None and self._scored[0] is classifier:  # re-thresholded
             real = self._scored[1]
         else:

@@ -4,8 +4,8 @@ choose its operating point on those same training subjects only, and replay the 
 subject's recordings through the online scorer and the trigger (`replay_eval`).
 
 Why: `mindeye eval replay` of a shipped checkpoint on the data it was trained on says little; a
-lab's next participant is someone the checkpoint never saw. This is the figure issue #14 asks
-the shipped default to meet against the `nearest` rule.
+lab's next participant is someone the checkpoint never saw. This is the figure on which the
+shipped default is compared with the `nearest` rule.
 
 The operating point. A network trained with the prior restored (no `--balance`) says p > 0.5
 only where a window is more likely intent than not, which on GAIPAT's 2 % of intent windows
@@ -28,10 +28,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..intent import DWELL_THRESHOLD_S
 from ..intent.data import load_recordings, tracks_for
 from ..intent.nearest import NearestClassifier
 from ..intent.training import TrainConfig, train
 from ..intent.checkpoint import classifier_from_checkpoint
+from ..intent.online import spec_of
 from ..gaze.windows import WindowSpec
 from .replay_eval import count, detections, offline_windows, totals
 
@@ -148,21 +150,19 @@ def fixed_models(real, subjects) -> dict:
     """The models that need no training on these subjects, replayed on the same recordings:
     the shipped mindeye-net and midas-net checkpoints (trained on the development
     participants, so for them these are training-set figures) and the dwell rule at its
-    default 0.5 s. The nearest rule is in each fold."""
+    default threshold (intent.DWELL_THRESHOLD_S). The nearest rule is in each fold."""
     from ..intent.checkpoint import load_classifier, shipped_checkpoint
     from ..intent.dwell import DwellClassifier
 
     models = {"mindeye-net (shipped)": load_classifier(shipped_checkpoint("mindeye-net")),
               "midas-net (shipped)": load_classifier(shipped_checkpoint("midas-net")),
-              "dwell (0.5 s)": DwellClassifier()}
+              f"dwell ({DWELL_THRESHOLD_S:g} s)": DwellClassifier()}
     keep = [r for r in real if r.subject in subjects]
     out = {}
     by_spec: dict = {}
     for name, clf in models.items():
         # The dwell rule has no spec of its own: the online scorer's default (OnlineIntentScorer)
-        spec = getattr(clf, "spec", None) or WindowSpec(rate_hz=clf.feature_rate_hz,
-                                                        window=clf.window)
-        by_spec.setdefault(spec, []).append(name)
+        by_spec.setdefault(spec_of(clf), []).append(name)
     for spec, names in by_spec.items():
         passes = [offline_windows(r, spec) for r in keep]
         for name in names:

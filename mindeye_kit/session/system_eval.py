@@ -45,6 +45,7 @@ from ..types import (
     StageFailed,
     StateChanged,
 )
+from .memo import MemoLLM
 
 PAPER_TABLE_II = {"overall": (41, 55), "recognition": (52, 55), "plan": (50, 52),
                   "execution": (41, 50)}
@@ -285,8 +286,6 @@ def prepare_trials(loaded, *, host=None, out_dir: Path | None = None, voice: str
     check_trial_config(loaded)
     components = build_components(loaded, host, skip=("gaze_source",))
     if memo_llm and components.llm is not None:
-        from .memo import MemoLLM
-
         components.llm = MemoLLM(components.llm)
     if voice:
         components.voice = host.create("voice", voice, loaded.config.plugin_options(voice))
@@ -330,9 +329,9 @@ def run_trial(bench: TrialBench, spec: dict[str, Any]) -> TrialResult:
                       info={"subject": "sim-user",
                             "task": "looking around" if viewing else scenario.intention},
                       clock=SimulatedClock())
-    hits_before = getattr(components.llm, "hits", 0)
+    hits_before = _memo_hits(components.llm)
     outcome = session.run(observer)
-    memo_hits = getattr(components.llm, "hits", 0) - hits_before
+    memo_hits = _memo_hits(components.llm) - hits_before
     if viewing:
         failure = "" if outcome.reason.startswith("gaze source ended") else \
             f"session: {failure_kind(outcome.reason)}"
@@ -385,6 +384,11 @@ def _verdict(result: TrialResult) -> str:
     else:
         verdict = "ok" if result.overall else result.failure[:40]
     return f"#{result.trial} {result.family}: {verdict} ({result.wall_s:.0f} s)"
+
+
+def _memo_hits(llm) -> int:
+    """LLM calls answered from memory so far (none without `--memo-llm`)."""
+    return llm.hits if isinstance(llm, MemoLLM) else 0
 
 
 def _lay_out(components, seed: int, family: str, n_objects: int):
