@@ -1,16 +1,23 @@
-"""Benchmark of the Live screen: redraws per second while a real session streams.
+"""Benchmark of the Live screen: how soon it shows, and redraws per second while a real
+session streams.
 
 The session (real state machine, real mouse gaze source at 120 Hz with 30 Hz scene images,
 the dwell intent classifier) runs in the TUI's worker thread, headless; a thread sweeps the
 pointer around the scene so every redraw has new gaze. Reported: redraws/s of the Live
 screen and paints/s of the scene image (target >= 10), and the lag of a 50 Hz probe timer
-on the UI loop (how responsive the UI stays).
+on the UI loop (how responsive the UI stays). Before that, the first frame: seconds from
+the import of the app in a fresh interpreter (the installed plugins' imports included) to
+the Live screen's first frame (target < 3 s), and whether torch or transformers had been
+imported by then (they must not be: they load in the session's worker).
 """
 
 from __future__ import annotations
 
 import asyncio
+import json
 import math
+import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -118,8 +125,49 @@ def measure(seconds: float = 5.0) -> dict:
         thread.join(1)
 
 
+FIRST_FRAME_TARGET_S = 3.0
+
+_FIRST_FRAME_SCRIPT = """
+import json, sys, time
+t0 = time.perf_counter()
+from mindeye_kit.config import load_config
+from mindeye_kit.tui.app import MindeyeApp
+
+class FirstFrame(MindeyeApp):
+    def on_ready(self):
+        print("first-frame", json.dumps({
+            "seconds": time.perf_counter() - t0,
+            "heavy_loaded": sorted(m for m in ("torch", "transformers") if m in sys.modules)}))
+        self.exit()
+
+FirstFrame(load_config(None), mode="live", autostart=False).run(headless=True, size=(80, 24))
+"""
+
+
+def first_frame(env: dict | None = None, timeout_s: float = 120.0) -> dict:
+    """One fresh interpreter to the Live screen's first frame (headless): its seconds, and
+    which heavy libraries were imported by then. `env`: the process's environment
+    (MINDEYE_LOAD_PLUGINS narrows the plugins loaded)."""
+    done = subprocess.run([sys.executable, "-c", _FIRST_FRAME_SCRIPT], capture_output=True,
+                          text=True, timeout=timeout_s, env=env)
+    line = next((x for x in done.stdout.splitlines() if x.startswith("first-frame ")), None)
+    if done.returncode != 0 or line is None:
+        raise RuntimeError(f"the Live screen did not reach its first frame (exit "
+                           f"{done.returncode}): {done.stderr.strip()[-800:]}")
+    return json.loads(line.split(" ", 1)[1])
+
+
+def first_frames(runs: int) -> dict:
+    starts = [first_frame() for _ in range(runs)]
+    seconds = sorted(s["seconds"] for s in starts)
+    return {"first_frame_s": round(seconds[len(seconds) // 2], 3),
+            "first_frame_s_max": round(seconds[-1], 3),
+            "first_frame_ratio_to_3_s": round(seconds[len(seconds) // 2] / FIRST_FRAME_TARGET_S, 2),
+            "first_frame_heavy_imports": sorted({m for s in starts for m in s["heavy_loaded"]})}
+
+
 def run(quick: bool = False) -> dict:
-    return {"tui": measure(3.0 if quick else 10.0)}
+    return {"tui": {**first_frames(1 if quick else 3), **measure(3.0 if quick else 10.0)}}
 
 
 if __name__ == "__main__":  # pragma: no cover

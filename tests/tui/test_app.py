@@ -1,11 +1,11 @@
 """The app as a whole: modes, Plugins and Doctor screens, the too-small notice, e always
-active, the opening recording prompt, and a fast first frame without torch."""
+active, the opening recording prompt, and a first frame without torch."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import pytest
@@ -121,30 +121,15 @@ async def test_open_recording_prompt_opens_the_annotate_screen(recording):
         assert app.screen.model is not None and len(app.screen.model.frames) == 120
 
 
-def test_first_frame_is_fast_and_torch_stays_unloaded():
-    """A real process: import the app, run to its first frame headless, time it."""
-    script = textwrap.dedent("""
-        import sys, time
-        t0 = time.perf_counter()
-        from mindeye_kit.tui.app import MindeyeApp
-        from mindeye_kit.config import load_config
+def test_the_first_frame_comes_without_torch():
+    """A real process, run to the Live screen's first frame headless: torch and transformers
+    load in the session's worker, not before the screen shows. How soon it shows is
+    measured by `mindeye bench --only tui` (first_frame_s), not here: a timed test fails on
+    a loaded machine."""
+    from mindeye_kit.bench.tui import first_frame
 
-        class Timed(MindeyeApp):
-            def on_ready(self):
-                print(f"first-frame {time.perf_counter() - t0:.3f}")
-                print("torch" in sys.modules, "transformers" in sys.modules)
-                self.exit()
-
-        Timed(load_config(None), mode="live", autostart=False).run(headless=True, size=(80, 24))
-    """)
-    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                         timeout=60, cwd=ROOT, env={**__import__("os").environ,
-                                                    "MINDEYE_LOAD_PLUGINS": ""})
-    assert out.returncode == 0, out.stderr[-2000:]
-    lines = out.stdout.split("\n")
-    seconds = float(next(line for line in lines if line.startswith("first-frame")).split()[1])
-    assert seconds < 3.0
-    assert "False False" in out.stdout
+    started = first_frame(env={**os.environ, "MINDEYE_LOAD_PLUGINS": ""}, timeout_s=60)
+    assert started["heavy_loaded"] == [] and started["seconds"] > 0
 
 
 def test_annotate_command_refuses_a_folder_that_is_no_recording(tmp_path):
