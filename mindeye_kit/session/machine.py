@@ -350,11 +350,11 @@ class Session:
         result = self._call(S.INFERRING, lambda: infer_intentions(
             llm, labels, knowledge=self.c.knowledge), self.settings.infer_timeout_s)
         # The LLM's top three, then its wider ranking where it has one.
-        pool = list(result.intentions) + [c for c in getattr(result, "candidates", []) or []
+        pool = list(result.intentions) + [c for c in result.candidates
                                           if c not in result.intentions]
         intentions = self.rejections.candidates(pool, self.settings.max_candidates)
         self._emit(CandidatesProposed(self._t_ns, tuple(labels), tuple(intentions),
-                                      getattr(result, "reasoning", "") or ""))
+                                      result.reasoning))
         if not intentions:
             raise StageFailure(S.INFERRING, "no intention found")
         return intentions
@@ -436,7 +436,7 @@ class Session:
             llm, intention, list(skills), list(objects),
             max_retries=self.settings.max_plan_retries), self.settings.plan_timeout_s)
         self.plan = plan
-        self._emit(PlanReady(self._t_ns, plan, getattr(plan, "attempts", 1)))
+        self._emit(PlanReady(self._t_ns, plan))
         return plan
 
     def _execute(self, plan: Plan) -> None:
