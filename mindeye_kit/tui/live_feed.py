@@ -64,40 +64,9 @@ class LiveFeed:
             }
 
 
-class TeeSource:
-    """Wraps a gaze source so the Live screen sees every sample and frame the session reads.
-
-    The session contract sends only session events to `on_event`; the scene image and the
-    gaze point come from the source's stream, so the TUI taps the stream on its way in.
-    Everything else (scene_size, attach_world, on_session_event, close) is the wrapped
-    source's own.
-    """
-
-    def __init__(self, source, feed: LiveFeed):
-        self._source = source
-        self._feed = feed
-
-    def __getattr__(self, name):
-        return getattr(self._source, name)
-
-    def stream(self):
-        for event in self._source.stream():
-            if isinstance(event, GazeSample):
-                self._feed.gaze(event)
-            elif isinstance(event, SceneFrame):
-                self._feed.frame(event)
-            yield event
-
-
-def tap_session_stream(session, feed: LiveFeed) -> bool:
-    """Route the session's gaze stream through the feed; False when the session has no way."""
-    listener = getattr(session, "add_stream_listener", None)
-    if callable(listener):
-        listener(lambda event: (feed.gaze(event) if isinstance(event, GazeSample)
-                                else feed.frame(event) if isinstance(event, SceneFrame) else None))
-        return True
-    components = getattr(session, "c", None)
-    if components is not None and hasattr(components, "with_source"):
-        session.c = components.with_source(TeeSource(components.source, feed))
-        return True
-    return False
+def tap_session_stream(session, feed: LiveFeed) -> None:
+    """Hand the session's gaze samples and scene frames to the feed as the session consumes
+    them (its events carry neither)."""
+    session.add_stream_listener(lambda event: (
+        feed.gaze(event) if isinstance(event, GazeSample)
+        else feed.frame(event) if isinstance(event, SceneFrame) else None))

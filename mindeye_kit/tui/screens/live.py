@@ -142,9 +142,7 @@ class LiveScreen(Screen):
             # Native libraries may print to the terminal while loading (pybullet does):
             # repaint the whole screen so no stray text stays over the UI.
             self.app.call_from_thread(self.refresh, repaint=True)
-            if not tap_session_stream(self.session, self.feed):
-                self.post_message(SessionEventArrived(SessionLog(
-                    0, "warning", "this session does not share its gaze stream: no scene image")))
+            tap_session_stream(self.session, self.feed)
             if self._stop_requested:  # stopped while the models were loading
                 self.post_message(SessionEnded(None, "stopped before the session started"))
                 return
