@@ -125,9 +125,9 @@ def test_the_per_minute_denominator_is_the_gaze_span_and_boxless_segments_are_co
     assert labels == {1: "cup", 2: "kettle"}
     assert segments == [(s.object_id, s.start_ns, s.end_ns) for s in intents]
     assert (minutes, boxless) == (1.5, 2)
-    for n in (1, 0):  # one sample spans no time, nor does none: no rate, and no division
+    for n, span in ((2, 0.25), (1, 0.0), (0, 0.0)):  # one sample spans no time, nor none
         few = Recording({}, GazeTable(t[:n], np.zeros(n), np.zeros(n), np.ones(n, bool)))
-        assert stream_context(few) == [{}, [], 0.0, 0]
+        assert stream_context(few) == [{}, [], span, 0]
 
 
 TENTH = S // 10
@@ -155,3 +155,11 @@ def test_the_json_keeps_the_five_keys_and_writes_nan_as_null():
     assert doc == {"models": {"m": {"hit_rate": 0.25, "false_triggers_per_min": None,
                                     "lead_s_median": None, "segments": 4, "minutes": 2.5}},
                    "sweep": {"m": [[0.5, 0.25, 1.5], [0.9, None, 0.0]]}}
+
+
+def test_top1_at_an_end_on_a_sample_reads_that_samples_scores():
+    st = stream([(2, 0, 2)], t_s=(1, 2), scores=({1: .9, 2: .1}, {1: .2, 2: .8}))
+    assert count(st, []).top1 == 1  # the scores at 2 s, not those of the sample before
+    early_first = stream([(1, -5, -1), (2, 0, 2)], t_s=(1, 2),
+                         scores=({1: .9, 2: .1}, {1: .2, 2: .8}))
+    assert count(early_first, []).top1 == 1  # a segment before any score skips, not ends, it
