@@ -94,7 +94,6 @@ def main() -> dict:
     parser.add_argument("--variants", default=",".join(VARIANTS))
     args = parser.parse_args()
     os.environ.setdefault("YOLO_OFFLINE", "1")
-    os.environ.setdefault("YOLO_VERBOSE", "False")  # ultralytics logs to stdout: keep it JSON
     warnings.simplefilter("ignore")
     import torch
 
@@ -157,4 +156,7 @@ def main() -> dict:
 
 
 if __name__ == "__main__":
-    print(json.dumps(main(), indent=1))
+    from mindeye_kit.json_stdout import json_only_stdout
+
+    with json_only_stdout():  # ultralytics and nncf log to stdout: it carries only the JSON
+        print(json.dumps(main(), indent=1))
