@@ -4,8 +4,8 @@ no base class, only these methods. `docs/plugin-hooks.md` explains each with an 
 Optional abilities are declared, never guessed: each is a small `runtime_checkable` protocol
 below (`ScoresText`, `LoadsAhead`, `Tracks`, `ChecksVocabulary`, `DetectsInstantly`,
 `AttachesToWorld`, `HasWorld`, `ResetsTrial`, `HearsSessionEvents`, `ShowsPrompt`,
-`Trainable`, `HasWindowSpec`, `MeasuresInPixels`; for a factory `HasOptions` and
-`SelfChecks`), checked once with `isinstance` where the core decides what to do.
+`Trainable`, `HasWindowSpec`, `MeasuresInPixels`, `ClaimsUnits`, `ExplainsSkipped`,
+`LoadsOneByOne`; for a factory `HasOptions` and `SelfChecks`), checked once with `isinstance` where the core decides what to do.
 
 A registered factory is called with the plugin's validated options as keyword arguments and
 returns an object satisfying the protocol of its kind. A factory may carry `Options`, a
@@ -293,6 +293,29 @@ class MeasuresInPixels(Protocol):
     distances): the core sets `scene_size` before it scores."""
 
     scene_size: tuple[int, int] | None
+
+
+@runtime_checkable
+class ClaimsUnits(Protocol):
+    """An importer that says which folder or file is itself one unit of its format, read
+    whole (`mindeye dataset import` then does not look inside it)."""
+
+    def claims(self, path: Path) -> bool: ...
+
+
+@runtime_checkable
+class ExplainsSkipped(Protocol):
+    """An importer that can say why a folder the walk could not import is not importable
+    ("a Capture recording with no Player export")."""
+
+    def explain(self, folder: Path) -> str | None: ...
+
+
+@runtime_checkable
+class LoadsOneByOne(Protocol):
+    """An importer that yields a unit's recordings one at a time (written as they come)."""
+
+    def iter_load(self, path: Path) -> Iterator[Recording]: ...
 
 
 @runtime_checkable

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from ...errors import RecordingError
+from ...protocols import LoadsOneByOne
 from .discovery import Skipped, Unit, discover
 from .placement import choose_folder, clean_stale, place, source_key
 
@@ -117,7 +118,8 @@ def import_tree(src, out, *, format: str = "auto", options: dict[str, Any] | Non
         try:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                loaded: Iterable = (importer.iter_load(unit.path) if hasattr(importer, "iter_load")
+                loaded: Iterable = (importer.iter_load(unit.path)
+                                    if isinstance(importer, LoadsOneByOne)
                                     else _as_list(importer.load(unit.path)))
                 for rec in loaded:
                     folder = _write(rec, unit, out, force, seen, taken)

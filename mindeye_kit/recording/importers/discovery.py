@@ -11,9 +11,15 @@ one has it.
 
 from __future__ import annotations
 
+import logging
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from ...errors import describe_exception
+from ...protocols import ClaimsUnits, ExplainsSkipped
+
+log = logging.getLogger(__name__)
 
 # Files that describe data rather than hold it: never a reason to report a folder.
 _DOC_SUFFIXES = {".md", ".txt", ".pdf", ".rst", ".html", ".htm", ".doc", ".docx", ".odt"}
@@ -49,25 +55,26 @@ def _claimant(importers: dict, path: Path, legacy_ok: bool = True) -> str | None
     """The importer that takes `path` whole: one that declares `claims`, else (an importer
     written before the walk, whose `recognise` may search a whole tree) one whose
     `recognise` accepts SRC itself or a folder with no subfolders."""
-    declared = [(n, i.claims) for n, i in importers.items() if hasattr(i, "claims")]
-    legacy = [(n, i.recognise) for n, i in importers.items() if not hasattr(i, "claims")]
+    declared = [(n, i.claims) for n, i in importers.items() if isinstance(i, ClaimsUnits)]
+    legacy = [(n, i.recognise) for n, i in importers.items() if not isinstance(i, ClaimsUnits)]
     for name, test in declared + (legacy if legacy_ok else []):
         try:
             if test(path):
                 return name
-        except Exception:  # noqa: BLE001 - a broken importer must not hide the others
-            continue
+        except Exception as exc:  # noqa: BLE001 - a broken importer must not hide the others
+            log.debug("importer %s failed on %s: %s", name, path, describe_exception(exc))
     return None
 
 
 def _explain(importers: dict, folder: Path) -> str | None:
-    for importer in importers.values():
-        explain = getattr(importer, "explain", None)
-        if explain is None:
+    for name, importer in importers.items():
+        if not isinstance(importer, ExplainsSkipped):
             continue
         try:
-            reason = explain(folder)
-        except Exception:  # noqa: BLE001
+            reason = importer.explain(folder)
+        except Exception as exc:  # noqa: BLE001 - a broken importer must not hide the others
+            log.debug("importer %s could not explain %s: %s", name, folder,
+                      describe_exception(exc))
             continue
         if reason:
             return reason
