@@ -4,8 +4,8 @@ no base class, only these methods. `docs/plugin-hooks.md` explains each with an 
 Optional abilities are declared, never guessed: each is a small `runtime_checkable` protocol
 below (`ScoresText`, `LoadsAhead`, `Tracks`, `ChecksVocabulary`, `DetectsInstantly`,
 `AttachesToWorld`, `HasWorld`, `ResetsTrial`, `HearsSessionEvents`, `ShowsPrompt`,
-`Trainable`, `HasWindowSpec`, `MeasuresInPixels`, `ClaimsUnits`, `ExplainsSkipped`,
-`LoadsOneByOne`; for a factory `HasOptions` and `SelfChecks`), checked once with `isinstance` where the core decides what to do.
+`Trainable`, `HasWindowSpec`, `MeasuresInPixels`, `ReportsChoice`, `ReportsPlayback`,
+`ClaimsUnits`, `ExplainsSkipped`, `LoadsOneByOne`; for a factory `HasOptions` and `SelfChecks`), checked once with `isinstance` where the core decides what to do.
 
 A registered factory is called with the plugin's validated options as keyword arguments and
 returns an object satisfying the protocol of its kind. A factory may carry `Options`, a
@@ -293,6 +293,22 @@ class MeasuresInPixels(Protocol):
     distances): the core sets `scene_size` before it scores."""
 
     scene_size: tuple[int, int] | None
+
+
+@runtime_checkable
+class ReportsChoice(Protocol):
+    """An eye-movement event detector that picks a method per recording (`auto`): it names
+    the one it used, which `mindeye dataset events` reports."""
+
+    def chosen(self, recording: Recording) -> str: ...
+
+
+@runtime_checkable
+class ReportsPlayback(Protocol):
+    """A voice that says why its last sentence was not played (no audio device, ...), which
+    the session logs once."""
+
+    last_problem: str | None
 
 
 @runtime_checkable

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import MindeyeError, RecordingError
+from ..protocols import ReportsChoice
 from ..recording import format as fmt
 from ..recording.csvio import write_csv
 from ..recording.reader import read_recording
@@ -67,7 +68,7 @@ def detect_events(folder, detector, name: str, *, overwrite: bool = False) -> di
     counts = {cls: sum(ev.name == cls for ev in found) for cls in detector.classes}
     summary = {"recording": str(folder), "detector": name, "events": counts,
                "written": [fmt.FIXATIONS, SACCADES, fmt.EVENTS]}
-    if hasattr(detector, "chosen"):
+    if isinstance(detector, ReportsChoice):
         summary["chosen"] = detector.chosen(rec)
     return summary
 

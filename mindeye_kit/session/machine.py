@@ -34,7 +34,7 @@ from typing import Any, Callable
 
 from ..config import IntentConfig, LlmConfig, SessionConfig
 from ..errors import MindeyeError, describe_exception
-from ..protocols import AttachesToWorld, HearsSessionEvents, ResetsTrial
+from ..protocols import AttachesToWorld, HearsSessionEvents, ReportsPlayback, ResetsTrial
 from ..types import (
     SCENE_SIZE,
     Answer,
@@ -410,7 +410,9 @@ class Session:
                 return
             if not speech.played and speech.wav_path and not self._speech_notice_given:
                 self._speech_notice_given = True
-                why = getattr(self.c.voice, "last_problem", None) or "no audio device"
+                voice = self.c.voice
+                why = (voice.last_problem if isinstance(voice, ReportsPlayback) else None) \
+                    or "no audio device"
                 self._emit(SessionLog(self._t_ns, "warning", f"speech is not played ({why}); "
                                       f"it is written as WAV files to {self.out_dir / 'speech'}"))
 
