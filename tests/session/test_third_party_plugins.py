@@ -59,7 +59,7 @@ def test_the_documented_plugins_run_a_session_together(documented, tmp_path):
     from mindeye_kit.config import load_config
     from mindeye_kit.session import Session, SessionSettings
     from mindeye_kit.session.components import make_confirmer
-    from mindeye_kit.types import QuestionAsked
+    from mindeye_kit.types import ObjectsUpdated, QuestionAsked
 
     host, loaded = documented, load_config()
     confirmer = make_confirmer(host, loaded, loaded.config.confirm.name)
@@ -69,9 +69,11 @@ def test_the_documented_plugins_run_a_session_together(documented, tmp_path):
                          confirmer=confirmer)
     session = Session(components, SessionSettings(settle_s=2.0, max_attempts=1),
                       out_dir=tmp_path / "s")
-    asked = []
+    asked, seen = [], set()
 
     def on_event(event):
+        if isinstance(event, ObjectsUpdated):
+            seen.update(o.label for o in event.objects)
         if isinstance(event, QuestionAsked):
             asked.append(event.intention.text)
             session.push_key("y")  # the keys member answers; double-blink hears the same stream
@@ -80,7 +82,10 @@ def test_the_documented_plugins_run_a_session_together(documented, tmp_path):
     assert outcome.success, outcome.reason
     assert asked == ["Pour water from the kettle into the cup"]
     assert [s.skill for s in components.robot.steps] == ["grasp", "pour", "go_home"]
-    assert {o.label for o in session.perception.objects} == {"kettle", "cup", "plant"}
+    # What the detector's boxes gave the session while it ran (not the last frame's objects:
+    # the detector runs in its own worker, and on a loaded machine a replay at full speed can
+    # outrun it by more than the 3 s after which an undetected object is dropped).
+    assert seen == {"kettle", "cup", "plant"}
 
 
 @pytest.mark.slow
