@@ -268,3 +268,14 @@ def test_a_gone_object_does_not_hide_another_rows_inverted_box(tmp_path):
     folder = folder_with(tmp_path, objects=OBJECTS + "1000,1,cup,,,,\n1000,2,kettle,50,10,40,20\n")
     assert only_problem(folder) == ("objects.csv", "error", 3, None,
                                     "x max/y max is less than x min/y min; swap them")
+
+
+def test_objects_sorted_keep_the_file_order_within_a_timestamp_and_warn_at_the_drop(tmp_path):
+    """A frame's rows (one timestamp) stay in the order the detector wrote them; the warning
+    names the row where time goes back, not an earlier repeated timestamp."""
+    rows = "".join(f"{t},{oid},o{oid},1,1,2,2\n" for t in range(1199, 999, -1) for oid in (1, 2))
+    folder = folder_with(tmp_path, objects=OBJECTS + rows)
+    assert [p[2] for p in problems(folder)] == [4]  # line 3 repeats line 2's time
+    objects = quietly(folder).objects
+    assert objects.t_ns.tolist() == [t for t in range(1000, 1200) for _ in (1, 2)]
+    assert objects.object_id.tolist() == [1, 2] * 200
