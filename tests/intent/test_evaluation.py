@@ -410,12 +410,14 @@ def test_the_times_reported_are_of_the_fit_and_the_run_to_their_precision(tracks
     started = time.perf_counter()
     row, _, _ = fit_and_score(bench(tracks, {"learner": Learner()}), unit)
     took = time.perf_counter() - started
-    assert 0 <= row["train_s"] <= took + 0.01 and row["train_s"] == round(row["train_s"], 2)
+    assert isinstance(row["train_s"], float) and 0 <= row["train_s"] <= took + 0.01
+    assert row["train_s"] == round(row["train_s"], 2)
     started = time.perf_counter()
     result, _ = evaluate(tracks, "kfold", ["learner"], spec=SPEC, folds=2,
                          classifiers={"learner": Learner()}, progress=False)
     took = time.perf_counter() - started
-    assert 0 <= result["wall_s"] <= took + 0.1 and result["wall_s"] == round(result["wall_s"], 1)
+    assert isinstance(result["wall_s"], float) and 0 <= result["wall_s"] <= took + 0.1
+    assert result["wall_s"] == round(result["wall_s"], 1)
 
 
 def test_a_fold_without_test_recordings_scores_nothing(tracks):
