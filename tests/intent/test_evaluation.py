@@ -125,6 +125,7 @@ def test_majority_rate_is_the_larger_class_over_all_windows():
     assert majority_rate([[1, 1, 0]]) == pytest.approx(2 / 3)
     assert majority_rate([[1], [0, 0, 0]]) == pytest.approx(3 / 4)  # pooled, not averaged
     assert majority_rate([[1, 1]]) == 1.0
+    assert majority_rate([[True]]) == 1.0  # one window is a class too
 
 
 def objects(rows):
