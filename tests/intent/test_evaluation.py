@@ -427,3 +427,12 @@ def test_a_fold_without_test_recordings_scores_nothing(tracks):
     assert (row["windows"], row["positives"], row["segments"], row["test_recordings"]) == (
         0, 0, 0, [])
     assert labels.shape == probs.shape == (0,)
+
+
+def test_a_callers_classifier_under_a_baselines_name_is_scored_as_it_is(tracks):
+    """The caller's classifier wins over the built-in model of the same name: nothing is
+    trained, so there is no threshold nor training to report."""
+    row, _, _ = fit_and_score(bench(tracks, {"dwell": Ratio()}),
+                              FoldFit(0, "fold 1", (1, 2), (0,), "dwell"))
+    assert "threshold_s" not in row and row["train_windows"] is None
+    assert row["windows"] == len(sliding_windows(tracks[0], SPEC, 3))
