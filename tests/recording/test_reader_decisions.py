@@ -279,3 +279,13 @@ def test_objects_sorted_keep_the_file_order_within_a_timestamp_and_warn_at_the_d
     objects = quietly(folder).objects
     assert objects.t_ns.tolist() == [t for t in range(1000, 1200) for _ in (1, 2)]
     assert objects.object_id.tolist() == [1, 2] * 200
+
+
+def test_a_file_given_for_a_recording_is_named_with_what_a_recording_is(tmp_path):
+    from mindeye_kit.errors import RecordingError
+
+    (tmp_path / "gaze.csv").write_text(GAZE)
+    with pytest.raises(RecordingError) as refused:
+        read_recording(tmp_path / "gaze.csv")
+    assert str(refused.value) == (f"{tmp_path / 'gaze.csv'}: is a file; a recording is a folder "
+                                  "holding info.json and gaze.csv")
