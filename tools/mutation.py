@@ -43,8 +43,10 @@ MODULES: dict[str, tuple[str, list[str]]] = {
                ["tests/recording/test_format_v1.py", "tests/recording/test_refusals.py",
                 "tests/recording/test_events_file.py", "tests/recording/test_reader_decisions.py"]),
     "events_eval": ("mindeye_kit/gaze/events_eval.py", ["tests/gaze/test_events_eval.py"]),
-    # its known answers use classifiers defined in the test: no network is trained
-    "evaluation": ("mindeye_kit/intent/evaluation.py", ["tests/intent/test_evaluation.py"]),
+    # its known answers use classifiers defined in the test
+    # (and one small network, for what only a trained network's fold shows: its epochs, its bar)
+    "evaluation": ("mindeye_kit/intent/evaluation.py",
+                   ["tests/intent/test_evaluation.py", "tests/intent/test_evaluation_network.py"]),
     "replay_counts": ("mindeye_kit/session/replay_counts.py",
                       ["tests/session/test_replay_counts_known_answers.py"]),
 }
@@ -117,10 +119,12 @@ def _counts(key: str) -> dict:
 
 
 def run_module(key: str, max_children: int, only: list[str] = ()) -> dict:
-    """`only`: function names of the module (globs) whose mutants are run (again); the
-    others keep their verdicts. For a rerun after new tests, or a run cut short by time."""
+    """`only`: function names of the module (globs) whose mutants are run (again), or single
+    mutants (`read_info__mutmut_16`); the others keep their verdicts. For a rerun after new
+    tests, or a run cut short by time."""
     dotted = MODULES[key][0].removesuffix(".py").replace("/", ".")
-    names = [f"{dotted}.x_{name}__mutmut_*" for name in only]
+    names = [f"{dotted}.x_{name}" + ("" if "__mutmut_" in name else "__mutmut_*")
+             for name in only]
     _mutmut(key, "run", "--max-children", str(max_children), *names)
     return _counts(key)
 
