@@ -289,3 +289,19 @@ def test_a_file_given_for_a_recording_is_named_with_what_a_recording_is(tmp_path
         read_recording(tmp_path / "gaze.csv")
     assert str(refused.value) == (f"{tmp_path / 'gaze.csv'}: is a file; a recording is a folder "
                                   "holding info.json and gaze.csv")
+
+
+# --- blinks.csv and fixations.csv ---------------------------------------------------------
+
+
+def test_importers_sort_intervals_stably_keeping_each_rows_own_columns(tmp_path):
+    from mindeye_kit.recording.reader import read_intervals_with_columns
+
+    rows = "".join(f"{k},{t},{t + 5}\n" for k, t in enumerate(t for t in range(1199, 999, -1)
+                                                               for _ in (1, 2)))
+    (tmp_path / "blinks.csv").write_text(f"blink id,{INTERVALS}\n" + rows)
+    table, columns = read_intervals_with_columns(tmp_path / "blinks.csv", ProblemLog(strict=True),
+                                                 sort=True)
+    assert table[:, 0].tolist() == [t for t in range(1000, 1200) for _ in (1, 2)]
+    ids = [int(i) for i in columns["blink id"]]
+    assert ids == [k for t in range(199, -1, -1) for k in (2 * t, 2 * t + 1)]
