@@ -38,7 +38,7 @@ from ..gaze.windows import WindowSpec
 from .replay_counts import count, detections, totals
 from .replay_eval import offline_windows
 
-SHIFT_STEP = 1.0  # sessions 5 and 6; --shift-step makes the grid finer
+SHIFT_STEP = 1.0  # one logit; --shift-step makes the grid finer
 
 
 def shift_grid(step: float = SHIFT_STEP) -> tuple[float, ...]:

@@ -80,8 +80,8 @@ class _Inlet:
     def close(self) -> None:
         try:
             self.inlet.close_stream()
-        except Exception:  # noqa: BLE001
-            pass
+        except Exception as exc:  # noqa: BLE001 - closing: the stream may already be gone
+            log.debug("closing the LSL inlet: %s", exc)
 
 
 class LslGazeSource:

@@ -152,8 +152,8 @@ class Ros2Robot(GuardedRobot):
         if self._ros is not None:
             try:
                 self._ros.close()
-            except Exception:  # noqa: BLE001
-                pass
+            except Exception as exc:  # noqa: BLE001 - closing: the connection may already be gone
+                log.debug("closing the rosbridge connection: %s", exc)
             self._ros = None
 
     def _call_service(self, name: str, type_: str, args: dict, timeout: float) -> dict:
