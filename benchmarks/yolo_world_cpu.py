@@ -156,4 +156,7 @@ def main() -> dict:
 
 
 if __name__ == "__main__":
-    print(json.dumps(main(), indent=1))
+    from mindeye_kit.json_stdout import json_only_stdout
+
+    with json_only_stdout():  # ultralytics and nncf log to stdout: it carries only the JSON
+        print(json.dumps(main(), indent=1))

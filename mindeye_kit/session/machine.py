@@ -34,7 +34,7 @@ from typing import Any, Callable
 
 from ..config import IntentConfig, LlmConfig, SessionConfig
 from ..errors import MindeyeError, describe_exception
-from ..protocols import AttachesToWorld, HearsSessionEvents, ResetsTrial
+from ..protocols import AttachesToWorld, HearsSessionEvents, ReportsPlayback, ResetsTrial
 from ..types import (
     SCENE_SIZE,
     Answer,
@@ -350,11 +350,11 @@ class Session:
         result = self._call(S.INFERRING, lambda: infer_intentions(
             llm, labels, knowledge=self.c.knowledge), self.settings.infer_timeout_s)
         # The LLM's top three, then its wider ranking where it has one.
-        pool = list(result.intentions) + [c for c in getattr(result, "candidates", []) or []
+        pool = list(result.intentions) + [c for c in result.candidates
                                           if c not in result.intentions]
         intentions = self.rejections.candidates(pool, self.settings.max_candidates)
         self._emit(CandidatesProposed(self._t_ns, tuple(labels), tuple(intentions),
-                                      getattr(result, "reasoning", "") or ""))
+                                      result.reasoning))
         if not intentions:
             raise StageFailure(S.INFERRING, "no intention found")
         return intentions
@@ -410,7 +410,9 @@ class Session:
                 return
             if not speech.played and speech.wav_path and not self._speech_notice_given:
                 self._speech_notice_given = True
-                why = getattr(self.c.voice, "last_problem", None) or "no audio device"
+                voice = self.c.voice
+                why = (voice.last_problem if isinstance(voice, ReportsPlayback) else None) \
+                    or "no audio device"
                 self._emit(SessionLog(self._t_ns, "warning", f"speech is not played ({why}); "
                                       f"it is written as WAV files to {self.out_dir / 'speech'}"))
 
@@ -436,7 +438,7 @@ class Session:
             llm, intention, list(skills), list(objects),
             max_retries=self.settings.max_plan_retries), self.settings.plan_timeout_s)
         self.plan = plan
-        self._emit(PlanReady(self._t_ns, plan, getattr(plan, "attempts", 1)))
+        self._emit(PlanReady(self._t_ns, plan))
         return plan
 
     def _execute(self, plan: Plan) -> None:
