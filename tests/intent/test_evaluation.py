@@ -125,6 +125,7 @@ def test_majority_rate_is_the_larger_class_over_all_windows():
     assert majority_rate([[1, 1, 0]]) == pytest.approx(2 / 3)
     assert majority_rate([[1], [0, 0, 0]]) == pytest.approx(3 / 4)  # pooled, not averaged
     assert majority_rate([[1, 1]]) == 1.0
+    assert majority_rate([[True]]) == 1.0  # one window is a class too
 
 
 def objects(rows):
@@ -410,12 +411,14 @@ def test_the_times_reported_are_of_the_fit_and_the_run_to_their_precision(tracks
     started = time.perf_counter()
     row, _, _ = fit_and_score(bench(tracks, {"learner": Learner()}), unit)
     took = time.perf_counter() - started
-    assert 0 <= row["train_s"] <= took + 0.01 and row["train_s"] == round(row["train_s"], 2)
+    assert isinstance(row["train_s"], float) and 0 <= row["train_s"] <= took + 0.01
+    assert row["train_s"] == round(row["train_s"], 2)
     started = time.perf_counter()
     result, _ = evaluate(tracks, "kfold", ["learner"], spec=SPEC, folds=2,
                          classifiers={"learner": Learner()}, progress=False)
     took = time.perf_counter() - started
-    assert 0 <= result["wall_s"] <= took + 0.1 and result["wall_s"] == round(result["wall_s"], 1)
+    assert isinstance(result["wall_s"], float) and 0 <= result["wall_s"] <= took + 0.1
+    assert result["wall_s"] == round(result["wall_s"], 1)
 
 
 def test_a_fold_without_test_recordings_scores_nothing(tracks):
@@ -424,3 +427,12 @@ def test_a_fold_without_test_recordings_scores_nothing(tracks):
     assert (row["windows"], row["positives"], row["segments"], row["test_recordings"]) == (
         0, 0, 0, [])
     assert labels.shape == probs.shape == (0,)
+
+
+def test_a_callers_classifier_under_a_baselines_name_is_scored_as_it_is(tracks):
+    """The caller's classifier wins over the built-in model of the same name: nothing is
+    trained, so there is no threshold nor training to report."""
+    row, _, _ = fit_and_score(bench(tracks, {"dwell": Ratio()}),
+                              FoldFit(0, "fold 1", (1, 2), (0,), "dwell"))
+    assert "threshold_s" not in row and row["train_windows"] is None
+    assert row["windows"] == len(sliding_windows(tracks[0], SPEC, 3))
