@@ -160,9 +160,10 @@ def first_frame(env: dict | None = None, timeout_s: float = 120.0) -> dict:
 def first_frames(runs: int) -> dict:
     starts = [first_frame() for _ in range(runs)]
     seconds = sorted(s["seconds"] for s in starts)
-    return {"first_frame_s": round(seconds[len(seconds) // 2], 3),
+    median = seconds[len(seconds) // 2]
+    return {"first_frame_s": round(median, 3),
             "first_frame_s_max": round(seconds[-1], 3),
-            "first_frame_ratio_to_3_s": round(seconds[len(seconds) // 2] / FIRST_FRAME_TARGET_S, 2),
+            "first_frame_ratio_to_3_s": round(median / FIRST_FRAME_TARGET_S, 2),
             "first_frame_heavy_imports": sorted({m for s in starts for m in s["heavy_loaded"]})}
 
 

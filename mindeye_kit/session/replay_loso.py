@@ -63,7 +63,7 @@ class Recipe:
     epochs: int = 6
     seed: int = 0
     label_span_s: float | None = None
-    window: int = 30  # samples at 30 Hz; the checkpoint's spec records it
+    window: int = WindowSpec().window  # samples; the checkpoint's spec records it
 
     def spec(self) -> WindowSpec:
         return WindowSpec(window=self.window, features=self.features)
@@ -236,7 +236,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--label-span", type=float, default=None,
                     help="train on intent windows within this many s of their segment's end")
-    ap.add_argument("--window", type=int, default=30,
+    ap.add_argument("--window", type=int, default=Recipe.window,
                     help="window length in samples at 30 Hz (the checkpoint records it)")
     ap.add_argument("--shift-step", type=float, default=SHIFT_STEP,
                     help="step of the logit shifts -3 ... 6 a fold chooses from")
