@@ -66,6 +66,8 @@ class SimUserSource:
 
     def __init__(self, **options):
         self.options = self.Options(**options)
+        # read once: _pace() runs for every sample
+        self._speed = None if self.options.speed == "max" else float(self.options.speed)
         self.scene_size = tuple(SCENE_SIZE)
         self.world = None
         self.scenario = None
@@ -145,8 +147,8 @@ class SimUserSource:
         wall0, t0, anchored_busy = self._anchor
         if busy != anchored_busy:
             self._anchor = wall0, t0, anchored_busy = time.monotonic(), t_ns, busy
-        asked = None if self.options.speed == "max" else float(self.options.speed)
-        speed = asked if not (busy and self.options.pace_when_busy) else min(asked or 1.0, 1.0)
+        speed = (self._speed if not (busy and self.options.pace_when_busy)
+                 else min(self._speed or 1.0, 1.0))
         if speed is None:
             return
         delay = wall0 + (t_ns - t0) / 1e9 / speed - time.monotonic()
