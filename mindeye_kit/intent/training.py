@@ -54,6 +54,12 @@ class TrainConfig:
     # people reach the block ~0.5 s before the grasp), and those windows teach that intent
     # looks like gaze elsewhere. None: every window inside a segment is intent.
     label_span_s: float | None = None
+    # The share of the sub-sample (training and validation) drawn from the "extra" recordings
+    # (`train(extra_ids=...)`, e.g. the synthetic set beside real gaze); None: one pool, as
+    # before. Why: 960 synthetic minutes beside 33 real ones fill a uniform sub-sample, and the
+    # network then learns the simulator's gaze (docs/results.md, session 7: it cost the real
+    # ranking 0.08).
+    extra_share: float | None = None
 
 
 def default_model_config(model: str, spec: WindowSpec) -> dict[str, Any]:
@@ -102,6 +108,34 @@ def _subsample(ws: WindowSet, limit: int, rng: np.random.Generator) -> WindowSet
     return ws.subset(np.sort(keep))
 
 
+def _subsample_shared(ws: WindowSet, limit: int, rng: np.random.Generator, extra: np.ndarray,
+                      share: float | None) -> WindowSet:
+    """`_subsample`, with `share` of `limit` from the windows where `extra` is True and the
+    rest from the others (each part sub-sampled on its own; a part with fewer windows than its
+    budget gives what it has). `share` None or no limit: one pool."""
+    if share is None or not limit or extra.all() or not extra.any():
+        return _subsample(ws, limit, rng)
+    n_extra = int(round(share * limit))
+    parts = [_subsample(ws.subset(np.flatnonzero(~extra)), limit - n_extra, rng),
+             _subsample(ws.subset(np.flatnonzero(extra)), n_extra, rng)]
+    return WindowSet.concat([p for p in parts if len(p)]) if n_extra else parts[0]
+
+
+def mixed_positive_rate(ws: WindowSet, extra: np.ndarray, share: float | None) -> float:
+    """The intent rate the training set stands for: the pooled rate, or with a share the
+    mixture of the two parts' rates in that share (the prior the sub-sample is weighted to)."""
+    if not len(ws):
+        return 0.0
+    if share is None or extra.all() or not extra.any():
+        return float(ws.labels.mean())
+    return float(share * ws.labels[extra].mean() + (1 - share) * ws.labels[~extra].mean())
+
+
+def _is_extra(ws: WindowSet, extra_ids) -> np.ndarray:
+    ids = np.array([rid in extra_ids for rid in ws.recording_ids] + [False], bool)
+    return ids[ws.recording] if len(ws) else np.zeros(0, bool)
+
+
 def within_label_span(ws: WindowSet, span_s: float | None) -> WindowSet:
     """`ws` less the intent windows that end more than `span_s` s before their segment ends."""
     if span_s is None or not len(ws):
@@ -122,25 +156,35 @@ def prior_logit_offset(full_rate: float, sampled_rate: float) -> float:
 
 def train(model: str, tracks: list[RecordingTracks], spec: WindowSpec,
           cfg: TrainConfig | None = None, *, model_config: dict | None = None,
-          progress: bool = True, desc: str = "") -> Checkpoint:
-    """Train `model` on the recordings' tracks and return its checkpoint (not yet saved)."""
+          progress: bool = True, desc: str = "",
+          extra_ids: frozenset[str] = frozenset()) -> Checkpoint:
+    """Train `model` on the recordings' tracks and return its checkpoint (not yet saved).
+
+    `extra_ids`: the recordings that `cfg.extra_share` applies to (e.g. the synthetic set's)."""
     cfg = cfg or TrainConfig()
+    if cfg.extra_share is not None and not 0 <= cfg.extra_share <= 1:
+        raise ValueError(f"extra_share must be in [0, 1], got {cfg.extra_share}")
     rng = np.random.default_rng(cfg.seed)
     config = {**default_model_config(model, spec), **(model_config or {})}
     tr_idx, va_idx = split_by_recording(len(tracks), cfg.val_fraction, rng)
     all_train = within_label_span(windows_for([tracks[i] for i in tr_idx], spec, cfg.stride),
                                   cfg.label_span_s)
-    full_rate = float(all_train.labels.mean()) if len(all_train) else 0.0
-    train_ws = _subsample(all_train, cfg.max_train_windows, rng)
+    share = cfg.extra_share if extra_ids else None
+    extra = _is_extra(all_train, extra_ids)
+    full_rate = mixed_positive_rate(all_train, extra, share)
+    train_ws = _subsample_shared(all_train, cfg.max_train_windows, rng, extra, share)
     del all_train
-    val_ws = _subsample(within_label_span(windows_for([tracks[i] for i in va_idx], spec,
-                                                      cfg.stride), cfg.label_span_s),
-                        cfg.max_train_windows // 4, rng)
+    all_val = within_label_span(windows_for([tracks[i] for i in va_idx], spec, cfg.stride),
+                                cfg.label_span_s)
+    val_ws = _subsample_shared(all_val, cfg.max_train_windows // 4, rng,
+                               _is_extra(all_val, extra_ids), share)
     trained_on = {"recordings": [tracks[i].recording_id for i in tr_idx],
                   "validation": [tracks[i].recording_id for i in va_idx],
                   "train_windows": len(train_ws), "val_windows": len(val_ws),
                   "train_positive_rate_full": full_rate,
-                  "train_positives": int(train_ws.labels.sum()), "config": asdict(cfg)}
+                  "train_positives": int(train_ws.labels.sum()),
+                  "train_windows_extra": int(_is_extra(train_ws, extra_ids).sum()),
+                  "config": asdict(cfg)}
     if len(train_ws) == 0:
         from .data import DatasetError
 

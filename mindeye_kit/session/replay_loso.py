@@ -64,6 +64,7 @@ class Recipe:
     seed: int = 0
     label_span_s: float | None = None
     window: int = WindowSpec().window  # samples; the checkpoint's spec records it
+    extra_share: float | None = None  # of the sub-sample from --extra (TrainConfig)
 
     def spec(self) -> WindowSpec:
         return WindowSpec(window=self.window, features=self.features)
@@ -72,7 +73,7 @@ class Recipe:
         return TrainConfig(epochs=self.epochs, max_train_windows=self.max_windows,
                            seed=self.seed, balance=self.balance,
                            rank_weight=self.rank_weight, rank_span_s=self.rank_span_s,
-                           label_span_s=self.label_span_s)
+                           label_span_s=self.label_span_s, extra_share=self.extra_share)
 
 
 def shifted(delta: float):
@@ -113,6 +114,7 @@ def run(dataset: str, extra: list[str], recipe: Recipe, *, subjects=None,
     spec = recipe.spec()
     real_tracks = tracks_for(real, spec, progress=progress)
     extra_tracks = tracks_for(extra_recs, spec, progress=progress)
+    extra_ids = frozenset(t.recording_id for t in extra_tracks)
     near_spec = NearestClassifier().spec
     passes = {r.recording_id: offline_windows(r, spec) for r in real}
     near_passes = (passes if near_spec == spec
@@ -127,7 +129,7 @@ def run(dataset: str, extra: list[str], recipe: Recipe, *, subjects=None,
         test_ids = [r.recording_id for r in real if r.subject == subject]
         tracks = extra_tracks + [t for t in real_tracks if t.subject != subject]
         ckpt = train(recipe.model, tracks, spec, recipe.config(), progress=progress,
-                     desc=f"fold {subject}")
+                     desc=f"fold {subject}", extra_ids=extra_ids)
         clf = classifier_from_checkpoint(ckpt)
         budget = rates([near_passes[i].stream(nearest) for i in train_ids])
         delta, curve = choose_shift([passes[i] for i in train_ids], clf,
@@ -197,9 +199,10 @@ def fit_default(dataset: str, extra: list[str], recipe: Recipe, out: str, *,
     real = load_recordings(dataset, progress=progress)
     extra_recs = [r for d in extra for r in load_recordings(d, progress=progress)]
     spec = recipe.spec()
-    tracks = tracks_for(extra_recs, spec, progress=progress) + tracks_for(real, spec,
-                                                                           progress=progress)
-    ckpt = train(recipe.model, tracks, spec, recipe.config(), progress=progress)
+    extra_tracks = tracks_for(extra_recs, spec, progress=progress)
+    tracks = extra_tracks + tracks_for(real, spec, progress=progress)
+    ckpt = train(recipe.model, tracks, spec, recipe.config(), progress=progress,
+                 extra_ids=frozenset(t.recording_id for t in extra_tracks))
     clf = classifier_from_checkpoint(ckpt)
     passes = [offline_windows(r, spec) for r in real]
     nearest = NearestClassifier()
@@ -236,6 +239,9 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--label-span", type=float, default=None,
                     help="train on intent windows within this many s of their segment's end")
+    ap.add_argument("--extra-share", type=float, default=None,
+                    help="share of the training sub-sample drawn from --extra (default: one "
+                         "pool, where the larger set fills it)")
     ap.add_argument("--window", type=int, default=Recipe.window,
                     help="window length in samples at 30 Hz (the checkpoint records it)")
     ap.add_argument("--shift-step", type=float, default=SHIFT_STEP,
@@ -253,11 +259,13 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.window < 2:
         ap.error(f"--window must be at least 2 samples, got {a.window}")
+    if a.extra_share is not None and not (0 <= a.extra_share <= 1 and a.extra):
+        ap.error(f"--extra-share must be in [0, 1] and needs --extra, got {a.extra_share:g}")
     if not 0 < a.shift_step <= 9:
         ap.error(f"--shift-step must be in (0, 9], got {a.shift_step:g}")
     shifts = shift_grid(a.shift_step)
     recipe = Recipe(a.model, a.features, a.rank_weight, a.rank_span or None, a.balance,
-                    a.max_windows, a.epochs, a.seed, a.label_span, a.window)
+                    a.max_windows, a.epochs, a.seed, a.label_span, a.window, a.extra_share)
     subjects = [s for s in a.subjects.split(",") if s] or None
     if a.fixed_only:
         real = load_recordings(a.dataset)

@@ -7,6 +7,7 @@ import pytest
 from mindeye_kit.errors import ConfigError
 from mindeye_kit.gaze.windows import WindowSpec, features_at
 from mindeye_kit.intent.checkpoint import shipped_checkpoint
+from mindeye_kit.intent.online import spec_of
 from mindeye_kit.plugins import PluginHost
 
 
@@ -15,11 +16,11 @@ def host():
     return PluginHost(load_entry_points=False)
 
 
-def _window(gaze_xy, box=(500.0, 500.0, 580.0, 580.0), n=30):
+def _window(gaze_xy, box=(500.0, 500.0, 580.0, 580.0), n=30, features="paper"):
     rng = np.random.default_rng(0)  # fixational jitter and tracker noise, 8 px
     gx = gaze_xy[0] + rng.normal(0, 8, n)
     gy = gaze_xy[1] + rng.normal(0, 8, n)
-    return features_at(gx, gy, np.ones(n, bool), np.array(box), (1088, 1080))[None]
+    return features_at(gx, gy, np.ones(n, bool), np.array(box), (1088, 1080), features)[None]
 
 
 def test_shipped_checkpoint_is_small_and_loads_with_no_configuration(host):
@@ -28,8 +29,9 @@ def test_shipped_checkpoint_is_small_and_loads_with_no_configuration(host):
     clf = host.create("intent_classifier", "mindeye-net")
     assert clf.feature_rate_hz == 30.0 and clf.window == 30
     # A second of gaze on the object reads as intent; gaze far away does not.
-    on = clf.score(_window((540.0, 540.0)))[0]
-    away = clf.score(_window((150.0, 900.0)))[0]
+    features = spec_of(clf).features  # the checkpoint's own feature set
+    on = clf.score(_window((540.0, 540.0), features=features))[0]
+    away = clf.score(_window((150.0, 900.0), features=features))[0]
     assert on > 0.5 > away
 
 

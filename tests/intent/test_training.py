@@ -222,3 +222,33 @@ def test_a_label_span_is_recorded_and_trains_on_fewer_positives(tracks):
                                                         label_span_s=0.3), progress=False)
     assert late.trained_on["config"]["label_span_s"] == 0.3
     assert 0 < late.trained_on["train_positives"] < whole.trained_on["train_positives"]
+
+
+def test_an_extra_share_fixes_how_much_of_the_sub_sample_the_extra_recordings_fill(tracks):
+    """--extra-share: the synthetic set beside real gaze fills only its share of the training
+    and validation sub-samples, whatever its size; without a share, one pool as before."""
+    big = tracks[:4]
+    extra_ids = frozenset(t.recording_id for t in big[:3])  # 3 of 4 recordings: the large set
+    cfg = dict(epochs=1, seed=0, max_train_windows=400, val_fraction=0.0)
+    pooled = train("dwell", big, SPEC, TrainConfig(**cfg), progress=False, extra_ids=extra_ids)
+    shared = train("dwell", big, SPEC, TrainConfig(**cfg, extra_share=0.25), progress=False,
+                   extra_ids=extra_ids)
+    assert shared.trained_on["train_windows"] == 400
+    assert shared.trained_on["train_windows_extra"] == 100
+    assert pooled.trained_on["train_windows_extra"] > 250  # the larger set fills a pool
+    assert shared.trained_on["config"]["extra_share"] == 0.25
+    with pytest.raises(ValueError, match="extra_share"):
+        train("dwell", big, SPEC, TrainConfig(**cfg, extra_share=1.5), progress=False,
+              extra_ids=extra_ids)
+
+
+def test_the_prior_of_a_shared_sub_sample_is_the_mixture_of_its_parts():
+    from mindeye_kit.gaze.windows import WindowSet
+    from mindeye_kit.intent.training import mixed_positive_rate
+
+    y = np.array([1, 0, 0, 0, 1, 1, 0, 0], np.uint8)  # real: 1/4 intent; extra: 2/4
+    ws = WindowSet(np.zeros((8, 4, 3), np.float32), y, np.arange(8), np.arange(8),
+                   np.array([0] * 4 + [1] * 4), ["real", "synth"])
+    extra = np.array([False] * 4 + [True] * 4)
+    assert mixed_positive_rate(ws, extra, None) == pytest.approx(3 / 8)
+    assert mixed_positive_rate(ws, extra, 0.2) == pytest.approx(0.2 * 0.5 + 0.8 * 0.25)
