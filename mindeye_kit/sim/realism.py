@@ -21,6 +21,10 @@ wrong. Each measure is computed by one function, with the same rule, on both:
   nearest to it, and the arrival runs back to the start of the trial. So the synthetic
   figure is also given over the segments with at least 3 objects in view
   (`arrival_s_3plus`); GAIPAT's tables hold 24 blocks.
+- **Gaze lost** (share of a recording): the share of the intent model's 30 Hz grid samples
+  with no gaze by the windows' rule (gaze.windows: a blink is held up to 0.5 s, longer
+  losses are "no gaze"), one value per recording, for every dataset given. A network that
+  never saw a window full of gaze scores one low (docs/results.md, session 8).
 
     python -m mindeye_kit.sim.realism --synth DIR --gaipat DIR --lund DIR --cloud DIR [--json]
 """
@@ -176,26 +180,47 @@ def arrival_leads(dataset_dir, min_objects: int = 1) -> tuple[list, int]:
     return leads, unreached
 
 
+def lost_gaze_shares(dataset_dir) -> list[float]:
+    """Per recording, the share of grid samples without gaze (windows.resample_to_grid)."""
+    from ..gaze.windows import WindowSpec, resample_to_grid
+
+    spec = WindowSpec()
+    shares = []
+    for path in list_recordings(dataset_dir):
+        g = read_recording(path).gaze
+        has = resample_to_grid(g.t_ns, g.x, g.y, g.valid, spec)[3]
+        if has.size:
+            shares.append(round(1.0 - float(has.mean()), 4))
+    return shares
+
+
 def compare(synth, gaipat=None, lund=None, cloud=None) -> dict:
     sim = synthetic_kinematics(synth)
+    sim_lost = lost_gaze_shares(synth)
     sim_leads, sim_unreached = arrival_leads(synth)
     sim_leads3, sim_unreached3 = arrival_leads(synth, min_objects=3)
     out = {"synthetic": {"fixation_s": summary(sim["fixation_s"]),
                          "saccade_deg": summary(sim["saccade_deg"]),
                          "arrival_s": summary(sim_leads), "not_reached": sim_unreached,
                          "arrival_s_3plus": summary(sim_leads3),
-                         "not_reached_3plus": sim_unreached3},
+                         "not_reached_3plus": sim_unreached3,
+                         "gaze_lost": summary(sim_lost)},
            "real": {}}
     for name, folder, fn in (("lund2013-img", lund, lund_kinematics),
                              ("pupil-invisible-cloud", cloud, cloud_kinematics)):
         if folder:
             real = fn(folder)
             out["real"][name] = {k: {**summary(v), **ks(sim[k], v)} for k, v in real.items()}
+    for name, folder in (("pupil-invisible-cloud", cloud), ("gaipat", gaipat)):
+        if folder:
+            lost = lost_gaze_shares(folder)
+            out["real"].setdefault(name, {})["gaze_lost"] = {**summary(lost), **ks(sim_lost, lost)}
     if gaipat:
         leads, unreached = arrival_leads(gaipat)
-        out["real"]["gaipat"] = {"arrival_s": {**summary(leads), **ks(sim_leads, leads)},
-                                 "arrival_s_3plus": {**summary(leads), **ks(sim_leads3, leads)},
-                                 "not_reached": unreached}
+        out["real"]["gaipat"].update({
+            "arrival_s": {**summary(leads), **ks(sim_leads, leads)},
+            "arrival_s_3plus": {**summary(leads), **ks(sim_leads3, leads)},
+            "not_reached": unreached})
     return out
 
 

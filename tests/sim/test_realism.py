@@ -56,3 +56,23 @@ def test_real_lund_coded_fixations_and_saccades(shared_data):
     got = lund_kinematics(shared_data / "lund2013-dev")
     assert len(got["fixation_s"]) > 20 and len(got["saccade_deg"]) > 20
     assert min(got["fixation_s"]) > 0 and min(got["saccade_deg"]) >= 0
+
+
+def test_lost_gaze_counts_losses_longer_than_a_blink_per_recording(tmp_path):
+    """A 3 s recording at 30 Hz that loses its gaze for the last 1.5 s: the first 0.5 s of
+    the loss is held (a blink), the remaining second is lost, a third of the grid."""
+    from mindeye_kit.sim.realism import lost_gaze_shares
+
+    rate = 30
+    n = 3 * rate
+    t = T0 + np.round(np.arange(n) * 1e9 / rate).astype(np.int64)
+    valid = np.arange(n) < n // 2
+    gaze = GazeTable(t, np.where(valid, 500.0, np.nan), np.full(n, 500.0), valid)
+    objects = ObjectTable(np.array([T0], np.int64), np.array([1], np.int64),
+                          np.array(["cup"], object), np.array([[460.0, 460, 540, 540]]),
+                          np.ones(1))
+    info = {"format": "mindeye-recording", "version": 1, "recording_id": "r", "subject": "s",
+            "scene_width": 1000, "scene_height": 1000}
+    write_recording(Recording(info=info, gaze=gaze, objects=objects, intents=[]), tmp_path / "r")
+    [share] = lost_gaze_shares(tmp_path)
+    assert share == pytest.approx(1 / 3, abs=0.02)
