@@ -151,3 +151,26 @@ def test_eval_intent_evaluates_a_registered_classifier_beside_the_built_ins(
     assert len(result["models"]["ratio-mean"]["folds"]) == 2 and len(fits) == 2
     assert all(shape[1:] == (30, shape[2]) and shape[0] > 0 for shape, _ in fits)
     assert 0 <= result["models"]["ratio-mean"]["accuracy"]["mean"] <= 1
+
+
+def test_train_gives_an_extra_dataset_only_its_share_and_refuses_a_share_without_one(
+        run, dataset, tmp_path, recording_factory):
+    extra = tmp_path / "synth"
+    for s in range(10, 14):
+        rec = recording_factory(s, seconds=25, subject=f"sim{s}")
+        write_recording(rec, extra / rec.recording_id)
+    out = tmp_path / "dwell.pt"
+    res = run(["train", str(dataset), "--extra", str(extra), "--extra-share", "0.25",
+               "--model", "dwell", "--max-windows", "200", "--out", str(out), "--json"])
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["recordings"] == 8
+    from mindeye_kit.intent.checkpoint import load_checkpoint
+
+    trained_on = load_checkpoint(out).trained_on
+    assert trained_on["datasets"] == [str(dataset), str(extra)]
+    assert trained_on["config"]["extra_share"] == 0.25
+    assert trained_on["train_windows"] == 200 and trained_on["train_windows_extra"] == 50
+    res = run(["train", str(dataset), "--extra-share", "0.25", "--out", str(out)])
+    assert res.returncode == 2
+    assert "--extra-share 0.25 needs an --extra dataset" in res.stderr
+    assert "Traceback" not in res.stderr
