@@ -39,8 +39,8 @@ MODEL_CHOICES = ["mindeye-net", "midas-net", "dwell"]
 @click.option("--threads", type=int, default=None, help="torch CPU threads (default: torch's).")
 @click.option("--json", "as_json", is_flag=True, help="Print the training summary as JSON on stdout.")
 def command(dataset, model, out, seed, epochs, patience, max_windows, stride, balance,
-            extra, extra_share, rank_weight, rank_span, label_span, feature_set, window, candidates, threads,
-            as_json) -> None:
+            extra, extra_share, rank_weight, rank_span, label_span, feature_set, window,
+            candidates, threads, as_json) -> None:
     """Train an intent model on one or more DATASET folders (recordings with intents.csv).
 
     The validation split is by recording (15%), with early stopping on the validation loss;

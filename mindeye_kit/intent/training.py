@@ -116,9 +116,9 @@ def _subsample_shared(ws: WindowSet, limit: int, rng: np.random.Generator, extra
     if share is None or not limit or extra.all() or not extra.any():
         return _subsample(ws, limit, rng)
     n_extra = int(round(share * limit))
-    parts = [_subsample(ws.subset(np.flatnonzero(~extra)), limit - n_extra, rng),
-             _subsample(ws.subset(np.flatnonzero(extra)), n_extra, rng)]
-    return WindowSet.concat([p for p in parts if len(p)]) if n_extra else parts[0]
+    parts = [_subsample(ws.subset(np.flatnonzero(mask)), budget, rng)
+             for mask, budget in ((~extra, limit - n_extra), (extra, n_extra)) if budget > 0]
+    return parts[0] if len(parts) == 1 else WindowSet.concat(parts)
 
 
 def mixed_positive_rate(ws: WindowSet, extra: np.ndarray, share: float | None) -> float:

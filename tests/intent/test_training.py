@@ -237,6 +237,11 @@ def test_an_extra_share_fixes_how_much_of_the_sub_sample_the_extra_recordings_fi
     assert shared.trained_on["train_windows_extra"] == 100
     assert pooled.trained_on["train_windows_extra"] > 250  # the larger set fills a pool
     assert shared.trained_on["config"]["extra_share"] == 0.25
+    for share, extra_windows in ((0.0, 0), (1.0, 400)):  # all from one side, none from the other
+        ckpt = train("dwell", big, SPEC, TrainConfig(**cfg, extra_share=share), progress=False,
+                     extra_ids=extra_ids)
+        assert ckpt.trained_on["train_windows"] == 400
+        assert ckpt.trained_on["train_windows_extra"] == extra_windows
     with pytest.raises(ValueError, match="extra_share"):
         train("dwell", big, SPEC, TrainConfig(**cfg, extra_share=1.5), progress=False,
               extra_ids=extra_ids)
