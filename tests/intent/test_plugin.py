@@ -35,6 +35,20 @@ def test_shipped_checkpoint_is_small_and_loads_with_no_configuration(host):
     assert on > 0.5 > away
 
 
+def test_the_shipped_checkpoint_records_its_data_recipe_and_operating_point():
+    """Issue #14: the default says what it was trained on (real and synthetic gaze, in what
+    share) and where its operating point was chosen, so a lab can judge and remake it."""
+    from mindeye_kit.intent.checkpoint import load_checkpoint
+
+    trained_on = load_checkpoint(shipped_checkpoint("mindeye-net")).trained_on
+    assert len(trained_on["datasets"]) == 2 and len(trained_on["real_subjects"]) == 6
+    assert trained_on["recipe"]["extra_share"] == trained_on["config"]["extra_share"] == 0.25
+    assert 0 < trained_on["train_windows_extra"] < trained_on["train_windows"]
+    point = trained_on["operating_point"]
+    assert point["threshold"] == 0.5 and point["hold_s"] == 0.25
+    assert point["shift"] in point["shifts"] and point["nearest_false_per_min"] > 0
+
+
 def test_dwell_is_configurable_and_typos_are_named(host):
     clf = host.create("intent_classifier", "dwell", {"threshold_s": 0.2})
     assert clf.threshold_s == 0.2
