@@ -65,13 +65,11 @@ midas_net = _net_factory("midas-net", "Midas-Net baseline: bidirectional LSTM ov
 
 def dwell(**options):
     """Dwell/fixation baseline (Shafti et al. 2019): intent when gaze dwells past a threshold."""
-    from mindeye_kit.gaze.windows import WindowSpec
     from mindeye_kit.intent.dwell import DwellClassifier
 
     o = DwellOptions(**options)
-    clf = DwellClassifier(o.threshold_s, o.ratio_on, o.feature_rate_hz, o.window)
-    clf.spec = WindowSpec(rate_hz=o.feature_rate_hz, window=o.window)
-    return clf
+    # No spec of its own: intent.online.spec_of gives it the paper's windows at its rate/window.
+    return DwellClassifier(o.threshold_s, o.ratio_on, o.feature_rate_hz, o.window)
 
 
 dwell.Options = DwellOptions

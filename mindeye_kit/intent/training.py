@@ -113,7 +113,7 @@ def _subsample_shared(ws: WindowSet, limit: int, rng: np.random.Generator, extra
     """`_subsample`, with `share` of `limit` from the windows where `extra` is True and the
     rest from the others (each part sub-sampled on its own; a part with fewer windows than its
     budget gives what it has). `share` None or no limit: one pool."""
-    if share is None or not limit or extra.all() or not extra.any():
+    if not limit or _one_pool(extra, share):
         return _subsample(ws, limit, rng)
     n_extra = int(round(share * limit))
     parts = [_subsample(ws.subset(np.flatnonzero(mask)), budget, rng)
@@ -126,9 +126,14 @@ def mixed_positive_rate(ws: WindowSet, extra: np.ndarray, share: float | None) -
     mixture of the two parts' rates in that share (the prior the sub-sample is weighted to)."""
     if not len(ws):
         return 0.0
-    if share is None or extra.all() or not extra.any():
+    if _one_pool(extra, share):
         return float(ws.labels.mean())
     return float(share * ws.labels[extra].mean() + (1 - share) * ws.labels[~extra].mean())
+
+
+def _one_pool(extra: np.ndarray, share: float | None) -> bool:
+    """No share, or windows from one side only: nothing to share between."""
+    return share is None or extra.all() or not extra.any()
 
 
 def _is_extra(ws: WindowSet, extra_ids) -> np.ndarray:

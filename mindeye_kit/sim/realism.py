@@ -23,8 +23,10 @@ wrong. Each measure is computed by one function, with the same rule, on both:
   (`arrival_s_3plus`); GAIPAT's tables hold 24 blocks.
 - **Gaze lost** (share of a recording): the share of the intent model's 30 Hz grid samples
   with no gaze by the windows' rule (gaze.windows: a blink is held up to 0.5 s, longer
-  losses are "no gaze"), one value per recording, for every dataset given. A network that
-  never saw a window full of gaze scores one low (docs/results.md, session 8).
+  losses are "no gaze"), one value per recording, for every dataset given. GAIPAT's table
+  gaze loses a third of it, the simulator none: the likeliest reason a network trained on
+  GAIPAT alone scores simulated gaze low (docs/results.md, session 8; not tested by an
+  ablation).
 
     python -m mindeye_kit.sim.realism --synth DIR --gaipat DIR --lund DIR --cloud DIR [--json]
 """
